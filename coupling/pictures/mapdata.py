@@ -27,17 +27,34 @@ WALL, INLET, OUTLET, SYMMETRY = 0, 1, 2, 3
 
 
 def polygons(surface) -> tuple[np.ndarray, np.ndarray]:
-    """(offsets, connectivity) of the surface's polygons: polygon i is connectivity[offsets[i]:offsets[i+1]]."""
+    """(offsets, connectivity) of the surface's polygons: polygon i is connectivity[offsets[i]:offsets[i+1]].
+
+    A VTK surface hands its cell array over as it stores it (offsets and connectivity); anything else with a
+    legacy ``faces`` array [n, i0, ..., i(n-1), n, ...] is unpacked, in one reshape when every polygon has the
+    same size (a mesh of quads or of triangles).
+    """
+    polys = surface.GetPolys() if hasattr(surface, "GetPolys") else None
+    if polys is not None and hasattr(polys, "GetOffsetsArray"):
+        from vtkmodules.util.numpy_support import vtk_to_numpy
+
+        return (vtk_to_numpy(polys.GetOffsetsArray()).astype(np.int64),
+                vtk_to_numpy(polys.GetConnectivityArray()).astype(np.int64))
     flat = np.asarray(surface.faces, dtype=np.int64)
-    sizes, starts, i = [], [], 0
-    while i < len(flat):  # legacy VTK layout [n, i0, ..., i(n-1), n, ...]; one step per polygon
-        sizes.append(flat[i])
+    if len(flat) == 0:
+        return np.zeros(1, np.int64), np.zeros(0, np.int64)
+    n = int(flat[0])
+    if len(flat) % (n + 1) == 0 and np.all(flat[:: n + 1] == n):
+        rows = flat.reshape(-1, n + 1)
+        return np.arange(len(rows) + 1, dtype=np.int64) * n, rows[:, 1:].ravel()
+    sizes, starts, i, values = [], [], 0, flat.tolist()
+    while i < len(values):  # mixed sizes: one step per polygon
+        sizes.append(values[i])
         starts.append(i + 1)
-        i += flat[i] + 1
+        i += values[i] + 1
     sizes = np.asarray(sizes, np.int64)
     offsets = np.concatenate([[0], np.cumsum(sizes)])
-    take = np.concatenate([np.arange(s, s + n) for s, n in zip(starts, sizes, strict=True)]) if len(sizes) else []
-    return offsets, flat[np.asarray(take, np.int64)]
+    take = np.repeat(np.asarray(starts, np.int64) - offsets[:-1], sizes) + np.arange(offsets[-1])
+    return offsets, flat[take]
 
 
 def polygon_geometry(points: np.ndarray, offsets: np.ndarray, conn: np.ndarray):

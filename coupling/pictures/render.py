@@ -37,9 +37,11 @@ from .mapdata import (
     flow_direction,
     length_unit,
     particle_counts,
+    polygons,
     section_segments,
     thin_axis,
 )
+from .overview import MAIN_VIEW_CENTRE, MAIN_VIEW_WIDTH, add_overview, outside_note
 from .view import choose_view
 
 NO_DEPOSIT = "#d9d9d9"       # light grey: wall faces where the field is zero
@@ -132,10 +134,12 @@ def _context(pv, boundary, axis: int):
     return fill, outline
 
 
-def _inside(surface, box: np.ndarray):
-    """The cells of ``surface`` whose centres lie in ``box`` (3, 2), with their cell data."""
+def _inside(surface, box: np.ndarray, skip_axis: int = -1):
+    """The cells of ``surface`` whose centres lie in ``box`` (3, 2), with their cell data (``skip_axis``: a
+    2-D section's thin axis, not tested: the fluid fill and the wall bands lie on planes a little apart)."""
     centres = np.asarray(surface.cell_centers().points, float)
-    inside = np.all((centres >= box[:, 0]) & (centres <= box[:, 1]), axis=1)
+    test = [i for i in range(3) if i != skip_axis]
+    inside = np.all((centres[:, test] >= box[test, 0]) & (centres[:, test] <= box[test, 1]), axis=1)
     return surface.extract_cells(np.flatnonzero(inside)).extract_surface(algorithm="dataset_surface")
 
 
@@ -189,11 +193,24 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     direction, up = _view(dep, axis, flow)
     positive = np.isfinite(values) & (values > 0)
     wall.cell_data["value"] = np.where(positive, values, np.nan)
-    focus = _focus_box(wall, np.where(positive, values, 0.0) * face_geometry(dep)[2])
+    centres, _, areas = face_geometry(dep)
+    focus = _focus_box(wall, np.where(positive, values, 0.0) * areas, every_deposit=axis >= 0)
+    shown = centres / factor
+    plane = [i for i in range(3) if i != axis]  # a 2-D section's band lies on its lower plane: test in-plane
+    outside = positive & ~np.all((shown[:, plane] >= focus[plane, 0]) & (shown[:, plane] <= focus[plane, 1]), axis=1)
+    whole = wall
     if not np.allclose(focus, np.array(wall.bounds).reshape(3, 2)):
         # walls outside the box would come between the camera and the deposit, or fill the picture's edges
-        wall, outline = _inside(wall, focus), (_inside(outline, focus) if outline is not None else None)
-        notes.append("zoomed on the deposit; walls beyond are cut away")
+        wall = _inside(wall, focus, axis)
+        outline = _inside(outline, focus, axis) if outline is not None else None
+        fill = _inside(fill, focus, axis) if fill is not None else None
+        if outside.any():
+            notes.append("zoomed on 95 % of the deposit; walls beyond are cut away")
+            notes.append(outside_note(dep, outside, shown, unit))
+        else:
+            notes.append(f"zoomed on the deposit (all {particle_counts(dep)[1]:,} stuck particles in view); walls "
+                         "beyond are cut away" if field in DEPOSIT_FIELDS else
+                         "zoomed on the faces where it is not zero (all in view); walls beyond are cut away")
 
     plotter = pv.Plotter(off_screen=path is not None, window_size=list(window_size))
     plotter.background_color = "white"
@@ -224,8 +241,13 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     else:
         notes.append("flow direction not in the map")
     corners = np.concatenate([corners, _corners(axis_box)])  # the axes, at round ticks, in the picture too
-    height = _fit_camera(plotter, corners, direction, up, parallel=axis >= 0,
-                         aspect=window_size[0] / window_size[1])
+    aspect = window_size[0] / window_size[1]
+    if outside.any():  # the main view on the left, the overview of the whole wall on the right
+        height = _fit_camera(plotter, corners, direction, up, parallel=axis >= 0, aspect=aspect,
+                             width=MAIN_VIEW_WIDTH, middle_x=MAIN_VIEW_CENTRE)
+        add_overview(pv, plotter, whole, focus, shown[outside], direction, up)
+    else:
+        height = _fit_camera(plotter, corners, direction, up, parallel=axis >= 0, aspect=aspect)
     pixels = window_size[1] / height  # per display length unit, in the focal plane
     _axes(plotter, axis_box, axis_counts, direction, up, pixels, unit)
     plotter.add_text(title if title is not None else _default_title(field, dep), position="upper_left",
@@ -309,18 +331,21 @@ def _flow_arrow(pv, plotter, flow, corners, up, size) -> np.ndarray:
     return np.array([tail, tail + length * flow, tail + 0.1 * size * up])
 
 
-def _fit_camera(plotter, corners, direction, up, parallel: bool, aspect: float) -> float:
+def _fit_camera(plotter, corners, direction, up, parallel: bool, aspect: float, width: float = 0.85,
+                middle_x: float = 0.5) -> float:
     """Look along -direction at the middle of ``corners`` and fit them in the band 0.25..0.87 of the picture's
-    height: below it the colour bar, above it the title, and room around it for the axis labels. Returns the
-    picture's height in display length units (at the focal point)."""
+    height: below it the colour bar, above it the title, and room around it for the axis labels; across, in
+    ``width`` of the picture's width about ``middle_x`` (fractions). Returns the picture's height in display
+    length units (at the focal point)."""
     right = np.cross(up, direction)  # screen right: the camera looks along -direction
     centre = 0.5 * (corners.min(axis=0) + corners.max(axis=0))
     rel = corners - centre
     # in perspective the near corners (and their axis labels) come out larger than the focal-plane fit:
     # a narrower band keeps them clear of the colour bar below and the title above
     band, middle = (0.62, 0.56) if parallel else (0.5, 0.6)
-    half_height = max(np.ptp(rel @ up) / band, np.ptp(rel @ right) / (0.85 * aspect)) / 2.0
-    focal = centre - up * (2.0 * half_height * (middle - 0.5))  # the band's middle, as a fraction of the height
+    half_height = max(np.ptp(rel @ up) / band, np.ptp(rel @ right) / (width * aspect)) / 2.0
+    # the band's middle, as fractions of the height and width
+    focal = centre - up * (2.0 * half_height * (middle - 0.5)) - right * (2.0 * half_height * aspect * (middle_x - 0.5))
     camera = plotter.camera
     if parallel:
         plotter.enable_parallel_projection()
@@ -352,25 +377,47 @@ def nice_range(low: float, high: float) -> tuple[float, float, int]:
     return best[1:] if best is not None else (low, high, 2)
 
 
-def _focus_box(wall, mass: np.ndarray) -> np.ndarray:
-    """The part of the wall to fill the picture with, (3, 2): the box holding 95 % of the stuck mass, grown by
-    half its size, when that is under 60 % of the wall's size; else (and when nothing stuck) the whole wall.
-    A deposit in one bend of a long duct is then seen, not a long grey duct with a speck at its end, and a
-    compact body is never cut."""
+def _face_bounds(surface) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high), (F, 3) each: the bounding box of every face of ``surface``."""
+    offsets, conn = polygons(surface)
+    corners = np.asarray(surface.points, float)[conn]
+    if len(offsets) < 2:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    return np.minimum.reduceat(corners, offsets[:-1], axis=0), np.maximum.reduceat(corners, offsets[:-1], axis=0)
+
+
+def _focus_box(wall, mass: np.ndarray, every_deposit: bool = True) -> np.ndarray:
+    """The part of the wall to fill the picture with, (3, 2), when it is under 60 % of the wall's size; else
+    (and when nothing stuck) the whole wall. First choice: the box around every face with ``mass`` > 0, grown by
+    half its size (a twentieth of the wall's at least), so that no deposit is cut away however little it
+    weighs (a few fine particles stuck far from the main deposit are part of the answer: an injection or a
+    recirculation to look at). When that is no zoom and ``every_deposit`` is False (3-D, where a long duct
+    would hide a bend's deposit behind its own walls): the box holding 95 % of the mass, grown alike; the
+    picture then says what it leaves out and shows it in an overview (``overview``). A 2-D section hides
+    nothing, so it is drawn whole instead. A compact body is never cut."""
     bounds = np.array(wall.bounds, float).reshape(3, 2)
+    mass = np.asarray(mass, float)
     if not (mass > 0).any():
         return bounds
-    centres = np.asarray(wall.cell_centers().points, float)
-    order_low, order_high = [], []
+    size = np.ptp(bounds, axis=1).max()
+
+    def grown(box):
+        grow = max(0.5 * np.ptp(box, axis=1).max(), 0.05 * size)
+        return np.column_stack([np.maximum(box[:, 0] - grow, bounds[:, 0]), np.minimum(box[:, 1] + grow, bounds[:, 1])])
+
+    low, high = _face_bounds(wall)
+    box = grown(np.column_stack([low[mass > 0].min(axis=0), high[mass > 0].max(axis=0)]))
+    if np.ptp(box, axis=1).max() < 0.6 * size or every_deposit:
+        return box if np.ptp(box, axis=1).max() < 0.6 * size else bounds
+    centres = 0.5 * (low + high)
+    edges = []
     for i in range(3):
         order = np.argsort(centres[:, i])
         cumulative = np.cumsum(mass[order]) / mass.sum()
-        order_low.append(centres[order[np.searchsorted(cumulative, 0.025)], i])
-        order_high.append(centres[order[min(np.searchsorted(cumulative, 0.975), len(order) - 1)], i])
-    box = np.column_stack([order_low, order_high])
-    grow = 0.5 * np.ptp(box, axis=1).max()
-    box = np.column_stack([np.maximum(box[:, 0] - grow, bounds[:, 0]), np.minimum(box[:, 1] + grow, bounds[:, 1])])
-    return box if np.ptp(box, axis=1).max() < 0.6 * np.ptp(bounds, axis=1).max() else bounds
+        edges.append([centres[order[np.searchsorted(cumulative, 0.025)], i],
+                      centres[order[min(np.searchsorted(cumulative, 0.975), len(order) - 1)], i]])
+    box = grown(np.asarray(edges))
+    return box if np.ptp(box, axis=1).max() < 0.6 * size else bounds
 
 
 def _axis_box(bounds: np.ndarray) -> tuple[np.ndarray, list[int]]:

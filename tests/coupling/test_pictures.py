@@ -14,9 +14,10 @@ import pyvista as pv
 
 from bouncestick.cli import main
 from coupling.pictures.capture import plot_capture_efficiency, wilson_interval
-from coupling.pictures.mapdata import face_geometry, polygon_geometry, thin_axis
+from coupling.pictures.mapdata import face_geometry, polygon_geometry, polygons, thin_axis
+from coupling.pictures.overview import outside_note
 from coupling.pictures.profiles import plot_profiles, wall_profiles
-from coupling.pictures.render import render_map, use_log_scale
+from coupling.pictures.render import _focus_box, render_map, use_log_scale
 from coupling.pictures.view import choose_view, projected_fraction
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -295,6 +296,54 @@ def test_render_headless_without_x_warning(tmp_path):
     assert run.returncode == 0, run.stderr
     assert "bad X server" not in run.stderr and "warn" not in run.stderr.lower()
     assert colours_in(tmp_path / "map.png") > 50
+
+
+def test_zoom_takes_in_every_deposit():
+    """A long channel: most of the mass stuck near its outlet, a few fine particles (1e-6 of it per area) at
+    its inlet. The map may zoom only on a box that holds every face with a deposit, however light: the
+    pitzDaily tutorial's map zoomed on the contraction cut away the deposits at both walls' upstream ends."""
+    dep = channel(length=0.3, n=80)
+    centres, _, area = face_geometry(dep)
+    x = centres[:, 0]
+    heavy = np.where(x > 0.27, 1e-3, 0.0)
+    for per_area, zoomed in ((heavy, True), (heavy + np.where(x < 0.015, 1e-9, 0.0), False)):
+        box = _focus_box(dep, per_area * area)
+        seen = np.all((centres >= box[:, 0] - 1e-12) & (centres <= box[:, 1] + 1e-12), axis=1)
+        assert seen[per_area > 0].all(), f"{int((~seen[per_area > 0]).sum())} deposit faces outside the view"
+        assert (np.ptp(box[0]) < 0.6 * 0.3) == zoomed  # a local deposit is still zoomed on
+
+
+def test_3d_zoom_says_what_it_leaves_out(tmp_path):
+    """3-D (a long duct would hide a bend behind its own walls): the map may zoom on 95 % of the mass, but then
+    counts what it leaves out (particles, walls, where) and draws the overview."""
+    dep = channel(length=0.3, n=80)
+    dep.field_data["thin_axis"] = np.array([-1])
+    centres, _, area = face_geometry(dep)
+    x = centres[:, 0]
+    light = x < 0.015
+    per_area = np.where(x > 0.27, 1e-3, np.where(light, 1e-9, 0.0))
+    dep.cell_data["stuck_mass_per_area"] = per_area
+    dep.cell_data["stuck_mass"] = per_area * area
+    dep.cell_data["stuck"] = np.where(per_area > 0, np.where(light, 1, 20), 0)
+    box = _focus_box(dep, per_area * area, every_deposit=False)
+    assert np.ptp(box[0]) < 0.6 * 0.3
+    outside = (per_area > 0) & ~np.all((centres >= box[:, 0]) & (centres <= box[:, 1]), axis=1)
+    assert (outside == light).all()
+    note = outside_note(dep, outside, centres / 1e-3, "mm")
+    assert note.startswith(f"not in this view: {int(light.sum())} stuck particles") and " mm " in note
+    assert "lowerWall" in note and "upperWall" in note
+    assert render_map(dep, tmp_path / "map.png") == tmp_path / "map.png" and colours_in(tmp_path / "map.png") > 50
+
+
+def test_polygons_of_mixed_sizes():
+    mixed = pv.PolyData(np.random.default_rng(0).random((10, 3)), faces=np.r_[3, 0, 1, 2, 4, 2, 3, 4, 5, 5, 1, 2, 3, 4, 9])
+
+    class Legacy:  # any object with a legacy faces array, as the pictures read it without VTK
+        faces = np.asarray(mixed.faces)
+
+    for surface in (mixed, Legacy()):
+        offsets, conn = polygons(surface)
+        assert offsets.tolist() == [0, 3, 7, 12] and conn.tolist() == [0, 1, 2, 2, 3, 4, 5, 1, 2, 3, 4, 9]
 
 
 def test_render_2d_section_with_context_and_nothing_stuck(tmp_path):
