@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .figure import new_figure, save
+
 CSV_COLUMNS = ("diameter_m", "injected", "stuck", "escaped", "active", "lost", "capture_efficiency",
                "ci95_low", "ci95_high")
 
@@ -51,10 +53,6 @@ def capture_table(per_diameter: list[dict]) -> list[dict]:
 def plot_capture_efficiency(per_diameter: list[dict], png_path, csv_path, title: str = "") -> list[dict]:
     """Capture efficiency against diameter (log axis, µm), 95 % Wilson error bars and "k/n" at each point;
     the table as CSV (columns ``CSV_COLUMNS``). Returns the table."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     rows = capture_table(per_diameter)
@@ -69,7 +67,8 @@ def plot_capture_efficiency(per_diameter: list[dict], png_path, csv_path, title:
     eta = np.array([r["capture_efficiency"] for r in rows])
     low = np.array([r["ci95_low"] for r in rows])
     high = np.array([r["ci95_high"] for r in rows])
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    # margins [in]: tick labels and the y label left, the title on top, the x label under
+    fig, (ax,) = new_figure(7.0, 4.5, left=0.75, right=0.2, top=0.4 if title else 0.15, bottom=0.6)
     bars = [np.maximum(eta - low, 0.0), np.maximum(high - eta, 0.0)]
     ax.errorbar(d, eta, yerr=bars, fmt="o-", color="#2b6cb0", ecolor="#7a9cc6", capsize=4, lw=1.5, ms=5,
                 label="stuck / injected, 95 % Wilson interval")
@@ -91,9 +90,5 @@ def plot_capture_efficiency(per_diameter: list[dict], png_path, csv_path, title:
     ax.legend(loc="upper left", fontsize=8)
     if title:
         ax.set_title(title, fontsize=11)
-    fig.tight_layout()
-    png_path = Path(png_path)
-    png_path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(png_path, dpi=120)
-    plt.close(fig)
+    save(fig, png_path)
     return rows

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .figure import decade_scale, new_figure, save, scaled_label
 from .mapdata import (
     face_geometry,
     field_label,
@@ -293,12 +294,6 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None) -> list[Pr
     ``field``: default ``deposition_flux`` when the map has it, else ``stuck_mass_per_area``. Returns the
     profiles; writes nothing when no wall is a line or a body of revolution.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.lines import Line2D
-
     profiles = wall_profiles(dep)
     if not profiles:
         return profiles
@@ -306,33 +301,39 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None) -> list[Pr
     field_values(dep, field)  # unknown field: InputError naming the choices
     second = "impact_rate_per_area" if (field == "deposition_flux" and "impact_rate_per_area" in
                                         profiles[0].columns) else "impacts_per_area"
+    from matplotlib import rcParams
+    from matplotlib.lines import Line2D
+
     unit, factor = length_unit(max(p.length for p in profiles))
     kinds = [k for k in ("angle", "arc_length", "signed_arc_length") if any(p.kind == k for p in profiles)]
-    fig, axes = plt.subplots(len(kinds), 1, figsize=(8.5, 4.3 * len(kinds)), squeeze=False)
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    # margins [in]: tick labels and titles left and right, the title on top, x label and legend under each
+    fig, axes = new_figure(8.5, 4.3 * len(kinds), left=0.85, right=0.95, top=0.4, bottom=1.0, rows=len(kinds),
+                           gap=1.15)
+    colours = rcParams["axes.prop_cycle"].by_key()["color"]
     several = {p.patch for p in profiles if p.chain > 0}
-    for ax, kind in zip(axes[:, 0], kinds, strict=True):
+    for ax, kind in zip(axes, kinds, strict=True):
         twin = ax.twinx()
         twin.set_zorder(ax.get_zorder() - 1)  # the impacts behind the deposit
         ax.patch.set_visible(False)
         handles = []
         these = [q for q in profiles if q.kind == kind]
+        left = decade_scale(np.concatenate([q.columns.get(field, np.zeros(1)) for q in these]))
+        right = decade_scale(np.concatenate([q.columns.get(second, np.zeros(1)) for q in these]))
         for i, p in enumerate(these):
             x = p.angle if kind == "angle" else p.s / factor
             colour = colours[i % len(colours)]
             label = f"{p.patch} (chain {p.chain})" if p.patch in several else p.patch
-            ax.plot(x, p.columns.get(field, np.zeros_like(x)), color=colour, lw=1.8)
+            ax.plot(x, p.columns.get(field, np.zeros_like(x)) / 10.0**left, color=colour, lw=1.8)
             if second in p.columns:  # one wall: impacts in grey; several: each in its wall's colour, dashed
-                twin.plot(x, p.columns[second], color="0.55" if len(these) == 1 else colour, lw=1.0, ls="--")
+                twin.plot(x, p.columns[second] / 10.0**right, color="0.55" if len(these) == 1 else colour, lw=1.0,
+                          ls="--")
             handles.append(Line2D([], [], color=colour, lw=1.8, label=label))
         handles += [Line2D([], [], color="k", lw=1.8, label=field.replace("_", " ") + " (left)"),
                     Line2D([], [], color="0.55" if len(these) == 1 else "k", lw=1.0, ls="--",
                            label=second.replace("_", " ") + " (right)")]
-        twin.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4), useMathText=True)
-        ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4), useMathText=True)
         ax.set_xlabel(_x_label(kind, unit))
-        ax.set_ylabel(field_label(field))
-        twin.set_ylabel(field_label(second))
+        ax.set_ylabel(scaled_label(field_label(field), left))
+        twin.set_ylabel(scaled_label(field_label(second), right))
         ax.set_ylim(bottom=0.0)
         twin.set_ylim(bottom=0.0)
         if kind == "angle":
@@ -344,11 +345,7 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None) -> list[Pr
                   fontsize=8, frameon=False)
     injected, stuck = particle_counts(dep)
     count = f": {stuck:,} of {injected:,} particles stuck" if injected else ""
-    axes[0, 0].set_title(f"deposit along the walls{count}", fontsize=11)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    write_profile_csv(profiles, csv_path or path.with_name("deposition_profile.csv"))
+    axes[0].set_title(f"deposit along the walls{count}", fontsize=11)
+    save(fig, path)
+    write_profile_csv(profiles, csv_path or Path(path).with_name("deposition_profile.csv"))
     return profiles

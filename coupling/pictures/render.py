@@ -54,10 +54,10 @@ BAND_PIXELS = 12             # 2-D: width of the wall band in the picture
 
 def _colormap():
     """Inferno without its last tenth: the palest yellow vanishes on a white background."""
+    from matplotlib import colormaps
     from matplotlib.colors import ListedColormap
-    from matplotlib.pyplot import get_cmap
 
-    return ListedColormap(get_cmap("inferno")(np.linspace(0.0, 0.9, 256)), name="inferno_dark_top")
+    return ListedColormap(colormaps["inferno"](np.linspace(0.0, 0.9, 256)), name="inferno_dark_top")
 
 
 def use_log_scale(values: np.ndarray, log: bool | None) -> bool:
@@ -212,8 +212,7 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
                          "beyond are cut away" if field in DEPOSIT_FIELDS else
                          "zoomed on the faces where it is not zero (all in view); walls beyond are cut away")
 
-    plotter = pv.Plotter(off_screen=path is not None, window_size=list(window_size))
-    plotter.background_color = "white"
+    plotter = _plotter(pv, path is not None, window_size)
     # 3-D: faces seen from behind are culled, so the camera sees into a duct through its near walls
     culling = "back" if axis < 0 else None
     if positive.any():
@@ -262,6 +261,24 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     plotter.screenshot(str(path))
     plotter.close()
     return path
+
+
+def _plotter(pv, off_screen: bool, window_size):
+    """A white pyvista Plotter. Off screen, pyvista's first Plotter of a process probes for OpenGL by making
+    a render window and a context of its own (a third of a second with Mesa) only to warn when there is
+    none; the window made here is the probe (without OpenGL it fails with VTK's own message)."""
+    saved = os.environ.get("ALLOW_PLOTTING")
+    if off_screen:
+        os.environ["ALLOW_PLOTTING"] = "true"
+    try:
+        plotter = pv.Plotter(off_screen=off_screen, window_size=list(window_size))
+    finally:
+        if saved is None:
+            os.environ.pop("ALLOW_PLOTTING", None)
+        else:
+            os.environ["ALLOW_PLOTTING"] = saved
+    plotter.background_color = "white"
+    return plotter
 
 
 def _colour_range(positive: np.ndarray, log_scale: bool):

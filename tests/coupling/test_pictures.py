@@ -14,6 +14,7 @@ import pyvista as pv
 
 from bouncestick.cli import main
 from coupling.pictures.capture import plot_capture_efficiency, wilson_interval
+from coupling.pictures.figure import decade_scale, scaled_label
 from coupling.pictures.mapdata import face_geometry, polygon_geometry, polygons, thin_axis
 from coupling.pictures.overview import outside_note
 from coupling.pictures.profiles import plot_profiles, wall_profiles
@@ -336,7 +337,8 @@ def test_3d_zoom_says_what_it_leaves_out(tmp_path):
 
 
 def test_polygons_of_mixed_sizes():
-    mixed = pv.PolyData(np.random.default_rng(0).random((10, 3)), faces=np.r_[3, 0, 1, 2, 4, 2, 3, 4, 5, 5, 1, 2, 3, 4, 9])
+    faces = np.r_[3, 0, 1, 2, 4, 2, 3, 4, 5, 5, 1, 2, 3, 4, 9]
+    mixed = pv.PolyData(np.random.default_rng(0).random((10, 3)), faces=faces)
 
     class Legacy:  # any object with a legacy faces array, as the pictures read it without VTK
         faces = np.asarray(mixed.faces)
@@ -354,6 +356,27 @@ def test_render_2d_section_with_context_and_nothing_stuck(tmp_path):
     nothing = cylinder(deposit="none")
     render_map(nothing, tmp_path / "nothing.png", log=True)
     assert (tmp_path / "nothing.png").stat().st_size > 5_000
+
+
+def test_plotting_libraries_imported_only_to_draw():
+    """The picture modules (and the run driver that calls them) import neither matplotlib nor VTK's rendering:
+    a run without pictures, or any other command, does not pay for them."""
+    modules = ["coupling.run", "coupling.cli"] + [f"coupling.pictures.{m}" for m in
+                                                  ("render", "profiles", "capture", "overview", "figure", "files")]
+    code = (f"import sys, {', '.join(modules)}; "
+            "print(sorted(m for m in ('matplotlib', 'pyvista.plotting', 'vtkmodules.vtkRenderingCore') "
+            "if m in sys.modules))")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=300,
+                         env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "[]"
+
+
+def test_scaled_labels_read_without_mathtext():
+    assert decade_scale([0.0, 6.2e-3]) == -3 and decade_scale([5.7e7]) == 6 and decade_scale([0.5, 250.0]) == 0
+    assert scaled_label("deposition flux [kg/(m² s)]", -3) == "deposition flux [10⁻³ kg/(m² s)]"
+    assert scaled_label("impact rate per area [1/(m² s)]", 9) == "impact rate per area [10⁹/(m² s)]"
+    assert scaled_label("stuck", 3) == "stuck [10³]"
 
 
 # ---- `bouncestick show` -----------------------------------------------------------------------------------
