@@ -26,16 +26,17 @@ def _range(values: np.ndarray) -> str:
         f"{lo:.3g}…{hi:.3g}"
 
 
-def outside_note(dep, outside: np.ndarray, centres: np.ndarray, unit: str) -> str:
-    """One line: what the view leaves out. ``outside``: faces of ``dep`` with a deposit outside the view;
-    ``centres``: face centres in display units (``unit``)."""
+def outside_note(dep, outside: np.ndarray, centres: np.ndarray, unit: str, deposit: bool = True) -> str:
+    """One line: what the view leaves out. ``outside``: faces of ``dep`` with a deposit (``deposit``; else
+    with a non-zero value of the field drawn) outside the view; ``centres``: face centres in display units
+    (``unit``)."""
     cells = dep.cell_data
-    if "stuck" in cells:
+    if deposit and "stuck" in cells:
         count = f"{int(np.asarray(cells['stuck'])[outside].sum()):,} stuck particles"
     else:
-        count = f"{int(outside.sum()):,} faces with a deposit"
+        count = f"{int(outside.sum()):,} faces " + ("with a deposit" if deposit else "where it is not zero")
     share = ""
-    if "stuck_mass" in cells:
+    if deposit and "stuck_mass" in cells:
         mass = np.asarray(cells["stuck_mass"], float)
         if mass.sum() > 0:
             share = f" ({100.0 * mass[outside].sum() / mass.sum():.2g} % of the mass)"
@@ -50,9 +51,12 @@ def outside_note(dep, outside: np.ndarray, centres: np.ndarray, unit: str) -> st
 def add_overview(pv, plotter, wall, focus: np.ndarray, marks: np.ndarray, direction, up) -> None:
     """The whole ``wall`` (display units) seen from ``direction``, small, at OVERVIEW_VIEWPORT: the zoomed box
     ``focus`` (3, 2) as a black outline and ``marks`` (M, 3), the faces with a deposit outside it, in red."""
-    from vtkmodules.vtkRenderingCore import vtkRenderer
+    from vtkmodules.vtkRenderingCore import vtkLightKit, vtkRenderer
 
     inset = vtkRenderer()
+    # lit as the main view is: a bare renderer's headlight leaves the walls seen at a grazing angle black
+    vtkLightKit().AddLightsToRenderer(inset)
+    inset.SetAutomaticLightCreation(False)
     inset.SetViewport(*OVERVIEW_VIEWPORT)
     inset.SetBackground(*OVERVIEW_BACKGROUND)
     actors = [plotter.add_mesh(wall, color="#c8c8c8", culling="back"),
@@ -70,5 +74,5 @@ def add_overview(pv, plotter, wall, focus: np.ndarray, marks: np.ndarray, direct
     inset.ResetCamera()
     camera.Zoom(1.15)
     x0, _, x1, y1 = OVERVIEW_VIEWPORT
-    plotter.add_text("whole wall: black box = this view,\nred = deposit outside it", position=(x0, y1 + 0.008),
+    plotter.add_text("whole wall: black box = this view,\nred = outside it", position=(x0, y1 + 0.008),
                      viewport=True, font_size=9, color="#333333")

@@ -205,8 +205,9 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
         outline = _inside(outline, focus, axis) if outline is not None else None
         fill = _inside(fill, focus, axis) if fill is not None else None
         if outside.any():
-            notes.append("zoomed on 95 % of the deposit; walls beyond are cut away")
-            notes.append(outside_note(dep, outside, shown, unit))
+            deposit = field in DEPOSIT_FIELDS
+            notes.append(f"zoomed on 95 % of {'the deposit' if deposit else 'it'}; walls beyond are cut away")
+            notes.append(outside_note(dep, outside, shown, unit, deposit))
         else:
             notes.append(f"zoomed on the deposit (all {particle_counts(dep)[1]:,} stuck particles in view); walls "
                          "beyond are cut away" if field in DEPOSIT_FIELDS else
