@@ -29,9 +29,22 @@ def drag_tau(model, d, rho_p, rho, mu, slip, cc):
     Stokes: tau = rho_p d^2 Cc / (18 mu).  Schiller & Naumann (1933): Cd = 24/Re (1 + 0.15 Re^0.687) for
     Re < 1000 and Cd = 0.44 above, i.e. tau = tau_Stokes / (Cd Re / 24).  Returns inf without drag.
     """
+    return drag_tau_st(model, stokes_tau(rho_p, d, cc, mu), d, rho, mu, slip)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def stokes_tau(rho_p, d, cc, mu):
+    """The Stokes relaxation time rho_p d^2 Cc / (18 mu)."""
+    return rho_p * d * d * cc / (18.0 * mu)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def drag_tau_st(model, tau_st, d, rho, mu, slip):
+    """drag_tau given the Stokes time tau_st = stokes_tau(rho_p, d, Cc, mu) (constant along a path when mu is:
+    the push evaluates it once per particle)."""
     if model == 0:
         return np.inf
-    tau = rho_p * d * d * cc / (18.0 * mu)
+    tau = tau_st
     if model == 2:
         re = rho * slip * d / mu
         if re < 1000.0:

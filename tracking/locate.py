@@ -13,6 +13,10 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.core import cgutils
+from numba.core.extending import intrinsic
 
 MAX_WALK = 2000  # tets crossed in one leg before the walk gives up and re-locates from the grid
 
@@ -46,6 +50,25 @@ def tet_frames(points, tets):
         out[t, 10] = (e[0, 1] * e[2, 0] - e[0, 0] * e[2, 1]) * inv
         out[t, 11] = (e[0, 0] * e[1, 1] - e[0, 1] * e[1, 0]) * inv
     return out
+
+
+@intrinsic
+def prefetch_row(typingctx, arr, row, col):
+    """Hint the memory system to fetch the cache line holding arr[row, col] (llvm.prefetch, read, keep in
+    all levels); no effect on results, no fault for any address."""
+    sig = types.void(arr, row, col)
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1], args[2]], wraparound=False)
+        i8p, i32 = ir.IntType(8).as_pointer(), ir.IntType(32)
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
+                                            "llvm.prefetch.p0")
+        builder.call(fn, [builder.bitcast(ptr, i8p), i32(0), i32(3), i32(1)])
+        return context.get_dummy_value()
+
+    return sig, codegen
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -207,10 +230,13 @@ def walk(F, nbr, near_wall, tet, p, D, smax, lam, dl, have_lam=False):
             return tet, smax, -1, near
         if sexit > s:
             s = sexit
-        # neighbours from nbr, or (nbr empty) from columns 24..27 of the packed tet record F
+        # neighbours from nbr, or (nbr empty) from columns 24..27 of the packed tet record F (tracking/push.py)
         nb = np.int64(F[tet, 24 + fexit]) if use_rec else nbr[tet, fexit]
         if nb < 0:
             return tet, s, -1 - nb, near
         tet = nb
+        if use_rec:  # the frame is read now; ask for the rest of the row (velocities, neighbours, L) with it
+            prefetch_row(F, tet, 16)
+            prefetch_row(F, tet, 24)
         near = near or near_wall[tet]
     return tet, s, -2, near

@@ -7,8 +7,10 @@ scale, relaxation time, adaptive error), integrate exactly for the assumed u(t),
 along the straight displacement through the tets, reflecting on symmetry faces, and test the sphere
 against nearby wall triangles.
 
-F is the Tracker's packed per-tet record: barycentric frame in columns 0..11, vertex velocities 12..23,
-neighbours 24..27, so that a step reads one contiguous row per tet.
+F is the Tracker's packed per-tet record, one 256-byte row (four cache lines, aligned) per tet: barycentric
+frame in columns 0..11, vertex velocities 12..23, neighbours 24..27, the cell size L 28 (29..31 unused), so
+that a step reads one row per tet.  While a step computes its forces, the row of the neighbour the particle
+is heading for is prefetched (a hint to the memory system: nothing is computed from it).
 """
 
 from __future__ import annotations
@@ -29,15 +31,16 @@ from .dispersion.drw import interaction_time, new_eddy
 from .dispersion.streams import normal, stream_key
 from .forces import (
     cunningham,
-    drag_tau,
+    drag_tau_st,
     heating_tau,
     magnus_coeff,
     rotation_tau,
     saffman_mei_cl,
+    stokes_tau,
     thermophoresis_coeff,
 )
 from .integrate import etd, phi
-from .locate import locate_point, walk
+from .locate import locate_point, prefetch_row, walk
 
 
 @intrinsic
@@ -81,40 +84,71 @@ def _advance(p, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, r
              btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
              lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
              temp, cpp, ttab):
-    lam = np.empty(4)
-    dl = np.empty(4)
-    u = np.empty(3)
-    G = np.zeros((3, 3))
-    wf = np.zeros(3)
-    a = np.empty(3)
-    b = np.zeros(3)
-    zero3 = np.zeros(3)
-    D1 = np.empty(3)
-    v1 = np.empty(3)
-    D = np.empty(3)
-    vend = np.empty(3)
-    vc = np.empty(3)
-    Dt = np.empty(3)
-    nrm = np.empty(3)
-    tmpn = np.empty(3)
-    slide_n = np.zeros(3)
-    xs = np.empty(3)
-    Dl = np.empty(3)
-    R = np.empty((3, 3))
-    tmp3 = np.empty(3)
-    om = np.zeros(3)
+    # the particle's small vectors: views of two allocations (one each was ~7 % of the push in malloc/free)
+    wk = np.empty(84)
+    GR = np.empty((2, 3, 3))
+    lam = wk[0:4]
+    dl = wk[4:8]
+    u = wk[8:11]
+    wf = wk[11:14]
+    a = wk[14:17]
+    b = wk[17:20]
+    zero3 = wk[20:23]
+    D1 = wk[23:26]
+    v1 = wk[26:29]
+    D = wk[29:32]
+    vend = wk[32:35]
+    vc = wk[35:38]
+    Dt = wk[38:41]
+    nrm = wk[41:44]
+    tmpn = wk[44:47]
+    slide_n = wk[47:50]
+    xs = wk[50:53]
+    Dl = wk[53:56]
+    tmp3 = wk[56:59]
+    om = wk[59:62]
+    x = wk[62:65]
+    v = wk[65:68]
+    cw = wk[68:84]  # the CRW's local frame and statistics (disp == 2)
+    G = GR[0]
+    R = GR[1]
+    for q in range(3):
+        wf[q] = 0.0
+        b[q] = 0.0
+        zero3[q] = 0.0
+        slide_n[q] = 0.0
+        om[q] = 0.0
+        x[q] = pos[p, q]
+        v[q] = vel[p, q]
+        for m in range(3):
+            G[q, m] = 0.0
     has_spin = spin.shape[0] > 0
-    x = pos[p].copy()
-    v = vel[p].copy()
     if has_spin:
-        om[:] = spin[p]
+        for q in range(3):
+            om[q] = spin[p, q]
     drag, scheme, interp = ip[IP_DRAG], ip[IP_SCHEME], ip[IP_INTERP]
-    need_grad = (scheme > 0 or ip[IP_SAFF] > 0 or ip[IP_MAGNUS] > 0 or ip[IP_ROT] > 0) and interp == 0
+    # switches and parameters read once (in the loop every read is a load: the kernel's stores may alias them)
+    saff, magnus, rot = ip[IP_SAFF] > 0, ip[IP_MAGNUS] > 0, ip[IP_ROT] > 0
+    grav, haswall = ip[IP_GRAV] > 0, ip[IP_HASWALL] > 0
+    maxsteps, maxbounce = ip[IP_MAXSTEPS], ip[IP_MAXBOUNCE]
+    rhocol, mucol = ip[IP_RHOCOL], ip[IP_MUCOL]
+    need_grad = (scheme > 0 or saff or magnus or rot) and interp == 0
     courant, taulim, maxdt, tend, tol = fp[FP_COURANT], fp[FP_TAULIM], fp[FP_MAXDT], fp[FP_TEND], fp[FP_TOL]
+    rho0, mu0, gx, gy, gz = fp[FP_RHO], fp[FP_MU], fp[FP_GX], fp[FP_GY], fp[FP_GZ]
+    dtscale, mfp, kg, cpg, kp = fp[FP_DTSCALE], fp[FP_MFP], fp[FP_KG], fp[FP_CPG], fp[FP_KP]
     d = diam[p]
     r = 0.5 * d
     rp = rhop[p]
-    cc = cunningham(d, fp[FP_MFP]) if ip[IP_SLIP] > 0 else 1.0
+    cc = cunningham(d, mfp) if ip[IP_SLIP] > 0 else 1.0
+    # what does not change along the path when the gas properties are constant: the Stokes time and the
+    # buoyant gravity (the same expressions as in the step, evaluated once; bit for bit the same values)
+    tau_st = stokes_tau(rp, d, cc, mu0)
+    ag0 = ag1 = ag2 = 0.0
+    if grav:
+        bf = 1.0 - rho0 / rp
+        ag0, ag1, ag2 = gx * bf, gy * bf, gz * bf
+    use_pf = nbr.shape[0] == 0  # F is the packed record: neighbours in columns 24..27, prefetching pays
+    ns, nc, dtn = nstep[p], ncont[p], dtnext[p]  # counters in registers, written back at the end
     t = time[p]
     k = tet[p]
     st = ACTIVE
@@ -131,7 +165,6 @@ def _advance(p, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, r
     tau_e = 0.0
     tk = 0.0
     rkey = np.uint64(0)
-    cw = np.empty(16 if disp == 2 else 0)
     # particle temperature (IP_THERM 1): lumped heating towards the gas temperature of the table ttab
     therm = ip[IP_THERM] > 0
     Tp = temp[p] if therm else 0.0
@@ -151,33 +184,57 @@ def _advance(p, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, r
         if t >= tend:
             st = TIMEUP
             break
-        if nstep[p] >= ip[IP_MAXSTEPS]:
+        if ns >= maxsteps:
             st = STEPLIMIT
             break
         # ---------------- interpolation
         if profile:
             c0 = _cycles()
-        rho = fp[FP_RHO]
-        mu = fp[FP_MU]
+        rho = rho0
+        mu = mu0
         if interp == 0:
             # barycentric coordinates written out (helpers taking arrays cost reference counting here)
             d0_, d1_, d2_ = x[0] - F[k, 0], x[1] - F[k, 1], x[2] - F[k, 2]
             l1 = F[k, 3] * d0_ + F[k, 4] * d1_ + F[k, 5] * d2_
             l2 = F[k, 6] * d0_ + F[k, 7] * d1_ + F[k, 8] * d2_
             l3 = F[k, 9] * d0_ + F[k, 10] * d1_ + F[k, 11] * d2_
-            lam[0] = 1.0 - l1 - l2 - l3
+            l0 = 1.0 - l1 - l2 - l3
+            lam[0] = l0
             lam[1] = l1
             lam[2] = l2
             lam[3] = l3
+            if use_pf:
+                # the face the particle's velocity leaves the tet through first (least lambda_i / -dlambda_i,
+                # compared without dividing): fetch that neighbour's row while the step is computed
+                e1 = F[k, 3] * v[0] + F[k, 4] * v[1] + F[k, 5] * v[2]
+                e2 = F[k, 6] * v[0] + F[k, 7] * v[1] + F[k, 8] * v[2]
+                e3 = F[k, 9] * v[0] + F[k, 10] * v[1] + F[k, 11] * v[2]
+                e0 = -e1 - e2 - e3
+                fx, bl, be = -1, 0.0, 0.0
+                if e0 < 0.0:
+                    fx, bl, be = 0, l0, e0
+                if e1 < 0.0 and (fx < 0 or l1 * be > bl * e1):
+                    fx, bl, be = 1, l1, e1
+                if e2 < 0.0 and (fx < 0 or l2 * be > bl * e2):
+                    fx, bl, be = 2, l2, e2
+                if e3 < 0.0 and (fx < 0 or l3 * be > bl * e3):
+                    fx, bl, be = 3, l3, e3
+                if fx >= 0:
+                    nb = np.int64(F[k, 24 + fx])
+                    if nb >= 0:
+                        prefetch_row(F, nb, 0)
+                        prefetch_row(F, nb, 8)
+                        prefetch_row(F, nb, 16)
+                        prefetch_row(F, nb, 24)
             for q in range(3):
                 u[q] = (lam[0] * F[k, 12 + q] + lam[1] * F[k, 15 + q] + lam[2] * F[k, 18 + q]
                         + lam[3] * F[k, 21 + q])
-            if ip[IP_RHOCOL] >= 0:
-                c = ip[IP_RHOCOL]
+            if rhocol >= 0:
+                c = rhocol
                 rho = (lam[0] * props[tets[k, 0], c] + lam[1] * props[tets[k, 1], c]
                        + lam[2] * props[tets[k, 2], c] + lam[3] * props[tets[k, 3], c])
-            if ip[IP_MUCOL] >= 0:
-                c = ip[IP_MUCOL]
+            if mucol >= 0:
+                c = mucol
                 mu = (lam[0] * props[tets[k, 0], c] + lam[1] * props[tets[k, 1], c]
                       + lam[2] * props[tets[k, 2], c] + lam[3] * props[tets[k, 3], c])
             if need_grad:
@@ -194,23 +251,23 @@ def _advance(p, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, r
             c = tet_cell[k]
             for q in range(3):
                 u[q] = U[c, q]
-            if ip[IP_RHOCOL] >= 0:
-                rho = props[c, ip[IP_RHOCOL]]
-            if ip[IP_MUCOL] >= 0:
-                mu = props[c, ip[IP_MUCOL]]
+            if rhocol >= 0:
+                rho = props[c, rhocol]
+            if mucol >= 0:
+                mu = props[c, mucol]
         if disp > 0:  # the fluid velocity seen is U + u'
             if disp == 1:
                 if tleft <= 0.0:  # a new eddy (Gosman & Ioannides 1983): u' ~ N(0, 2k/3), lifetime tau_e
                     tk = _turb_at(turb, tets, tet_cell, k, lam, interp, 0)
                     te = _turb_at(turb, tets, tet_cell, k, lam, interp, 1)
-                    du0, du1, du2, tau_e = new_eddy(tk, te, fp[FP_DTSCALE], ip[IP_DLIFE], rkey, ecount)
+                    du0, du1, du2, tau_e = new_eddy(tk, te, dtscale, ip[IP_DLIFE], rkey, ecount)
                     ecount += 1
                     new_e = True
                 u[0] += du0
                 u[1] += du1
                 u[2] += du2
             else:
-                _crw_seen(turb, tets, tet_cell, k, lam, interp, F, u, mu / rho, fp[FP_DTSCALE], cw)
+                _crw_seen(turb, tets, tet_cell, k, lam, interp, F, u, mu / rho, dtscale, cw)
                 if ecount == 0:  # first step: eta from its stationary distribution N(0, 1)
                     du0, du1, du2 = normal(rkey, 0, 0), normal(rkey, 0, 1), normal(rkey, 0, 2)
                     ecount = 1
@@ -224,30 +281,35 @@ def _advance(p, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, r
             c1 = _cycles()
         s0, s1, s2 = u[0] - v[0], u[1] - v[1], u[2] - v[2]
         slip = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
-        tau = drag_tau(drag, d, rp, rho, mu, slip, cc)
+        tau = drag_tau_st(drag, tau_st if mucol < 0 else stokes_tau(rp, d, cc, mu), d, rho, mu, slip)
         if new_e:  # the interaction ends at the eddy's death or when the particle has crossed it
             tleft = interaction_time(tau_e, tk, tau, slip)
             new_e = False
         if therm:  # frozen T_g and h over the step (point or cell values, as k in the dispersion table)
             Tg = _turb_at(ttab, tets, tet_cell, k, lam, interp, 0)
-            tauT = heating_tau(d, rp, cpp[p], rho, mu, slip, fp[FP_KG], fp[FP_CPG])
+            tauT = heating_tau(d, rp, cpp[p], rho, mu, slip, kg, cpg)
             if brown:
                 s2b = thermal_variance(d, rp, Tg)
         a[0] = 0.0
         a[1] = 0.0
         a[2] = 0.0
-        if ip[IP_GRAV] > 0:  # gravity with buoyancy
-            bf = 1.0 - rho / rp
-            a[0] = fp[FP_GX] * bf
-            a[1] = fp[FP_GY] * bf
-            a[2] = fp[FP_GZ] * bf
+        if grav:  # gravity with buoyancy
+            if rhocol >= 0:
+                bf = 1.0 - rho / rp
+                a[0] = gx * bf
+                a[1] = gy * bf
+                a[2] = gz * bf
+            else:
+                a[0] = ag0
+                a[1] = ag1
+                a[2] = ag2
         if thph:  # Talbot et al. (1980): a = -c grad T, constant over the step like gravity
-            cth = thermophoresis_coeff(d, rp, rho, mu, fp[FP_MFP], fp[FP_KG], fp[FP_KP], Tg)
+            cth = thermophoresis_coeff(d, rp, rho, mu, mfp, kg, kp, Tg)
             g0, g1, g2 = _tet_grad(ttab, tets, F, k, 0)
             a[0] -= cth * g0
             a[1] -= cth * g1
             a[2] -= cth * g2
-        if ip[IP_SAFF] > 0:
+        if saff:
             wn = math.sqrt(wf[0] ** 2 + wf[1] ** 2 + wf[2] ** 2)
             cl = saffman_mei_cl(d, rho, mu, slip, wn) * rho / rp
             a[0] += cl * (s1 * wf[2] - s2 * wf[1])
@@ -256,14 +318,14 @@ def _advance(p, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, r
         if has_spin:
             o0, o1, o2 = om[0] - 0.5 * wf[0], om[1] - 0.5 * wf[1], om[2] - 0.5 * wf[2]
             wrel = math.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
-            if ip[IP_MAGNUS] > 0:
+            if magnus:
                 km = magnus_coeff(d, rho, mu, slip, wrel) / rp
                 a[0] += km * (s1 * o2 - s2 * o1)
                 a[1] += km * (s2 * o0 - s0 * o2)
                 a[2] += km * (s0 * o1 - s1 * o0)
-            taur = rotation_tau(d, rp, rho, mu, wrel) if ip[IP_ROT] > 0 else np.inf
+            taur = rotation_tau(d, rp, rho, mu, wrel) if rot else np.inf
         # ---------------- time step
-        L = tetL[k]
+        L = F[k, 28]
         spd2 = max(v[0] ** 2 + v[1] ** 2 + v[2] ** 2, u[0] ** 2 + u[1] ** 2 + u[2] ** 2)
         dt = tend - t
         if spd2 > 0.0 and dt * dt * spd2 > (courant * L) ** 2:
@@ -289,8 +351,8 @@ def _advance(p, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, r
                     dt = min(dt, tleft)
             elif tl_crw > 0.0:
                 dt = min(dt, courant * tl_crw)
-        if scheme == 2 and dtnext[p] > 0.0:
-            dt = min(dt, dtnext[p])
+        if scheme == 2 and dtn > 0.0:
+            dt = min(dt, dtn)
         if dt == np.inf:  # at rest, no force, no end time: nothing will ever change
             st = STEPLIMIT
             break
@@ -331,12 +393,12 @@ def _advance(p, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, r
                 if err > tl:
                     dt *= max(0.1, 0.9 * math.sqrt(tl / err))
                     continue
-                dtnext[p] = dt * (5.0 if err <= 0.0 else min(5.0, 0.9 * math.sqrt(tl / err)))
+                dtn = dt * (5.0 if err <= 0.0 else min(5.0, 0.9 * math.sqrt(tl / err)))
             break
         if brown:  # Li & Ahmadi (1992) noise: the exact Ornstein-Uhlenbeck increment over dt (tracking/brownian.py)
             bkey = step_key(rkey, t)
             av, cxv, ax = ou_coefficients(dt, tau, s2b)
-            bc = ncont[p]  # a step restarted at the same time after a contact draws other numbers
+            bc = nc  # a step restarted at the same time after a contact draws other numbers
             bv0, bv1, bv2 = av * normal(bkey, bc, 0), av * normal(bkey, bc, 1), av * normal(bkey, bc, 2)
             D[0] += cxv * bv0 + ax * normal(bkey, bc, 3)
             D[1] += cxv * bv1 + ax * normal(bkey, bc, 4)
@@ -393,12 +455,12 @@ def _advance(p, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, r
                     break
                 k2, s, bt, near = k3, 1.0, -1, True
             sc = np.inf
-            if ip[IP_HASWALL] > 0 and near:
+            if haswall and near:
                 sc, tri = sweep(xs, Dl, r, s, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start,
                                 wg_items, nrm, tmpn)
             if sc <= s:
                 kc, _, _, _ = walk(F, nbr, near_wall, kl, xs, Dl, sc, lam, dl)
-                if ncont[p] >= ip[IP_MAXBOUNCE]:
+                if nc >= maxbounce:
                     # slide: keep only the tangential part of the rest of the displacement
                     rn = 0.0
                     for q in range(3):
@@ -483,9 +545,9 @@ def _advance(p, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, r
                 Tp, tleft, du0, du1, du2, ecount = _scalar_states(dt, therm, Tp, Tg, tauT, disp, tleft, tl_crw, du0,
                                                                   du1, du2, cw, rkey, ecount)
             t += dt
-            nstep[p] += 1
+            ns += 1
             if not slid:  # a step clear of the wall: the next contact calls the wall model again
-                ncont[p] = 0
+                nc = 0
             continue
         # contact or escape at fraction f of the step
         tc = f * dt
@@ -515,14 +577,19 @@ def _advance(p, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, r
             break
         for q in range(3):
             ev_n[p, q] = nrm[q]
-        ncont[p] += 1
+        nc += 1
         k = _nudge(F, nbr, near_wall, k, x, nrm, r, tetL[k], lam, dl, tmp3)
         st = CONTACT
         break
-    pos[p] = x
-    vel[p] = v
+    nstep[p] = ns
+    ncont[p] = nc
+    dtnext[p] = dtn
+    for q in range(3):
+        pos[p, q] = x[q]
+        vel[p, q] = v[q]
     if has_spin:
-        spin[p] = om
+        for q in range(3):
+            spin[p, q] = om[q]
     if therm:
         temp[p] = Tp
     if disp > 0:

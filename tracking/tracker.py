@@ -121,12 +121,17 @@ class Tracker:
         tm = flow.mesh
         ptype = np.array([K.PATCH_TYPES[self.patch_types[n]] for n in flow.patch_names], dtype=np.int64)
         self.btype = np.ascontiguousarray(ptype[flow.face_patch[tm.btri_face]])
-        # packed per-tet record for the push: frame (12), vertex velocities (12), neighbours (4)
-        rec = np.zeros((len(tm.tets), 28))
+        # packed per-tet record for the push: frame (12), vertex velocities (12), neighbours (4), cell size L (1),
+        # 32 columns: one 256-byte row per tet, aligned to 64-byte cache lines (tracking/push.py)
+        nt = len(tm.tets)
+        raw = np.zeros(nt * 32 + 8)
+        off = (-raw.ctypes.data % 64) // 8
+        rec = raw[off:off + nt * 32].reshape(nt, 32)
         rec[:, :12] = flow.F
         if flow.interp_mode == 0:
             rec[:, 12:24] = flow.U[tm.tets].reshape(-1, 12)
         rec[:, 24:28] = tm.nbr
+        rec[:, 28] = flow.tet_L
         self.rec = rec
         self._no_nbr = np.zeros((0, 4), dtype=np.int64)
         self.walls = WallIndex(tm.points, tm.btri, flow.btri_normal, self.btype == K.WALL, flow.lo, flow.hi)
