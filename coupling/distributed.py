@@ -2,15 +2,19 @@
 
 ``local:N`` starts a LocalCluster of N worker processes on this machine (one thread each; each worker's numba
 threads share the cores: cores // N each); ``tcp://HOST:PORT`` connects to a running scheduler (``dask
-scheduler`` and ``dask worker`` started by hand, or dask-jobqueue on SLURM/PBS: docs/large_clouds.md). Each
-worker builds the run's engine once (reads the flow, from the prepared-mesh cache when the cache directory is
-shared) and tracks the chunks it is given; the client checkpoints every chunk it receives and merges them in
-chunk order, so the outputs are those of the in-process run, whatever the worker count.
+scheduler`` and ``dask worker`` started by hand, or dask-jobqueue on SLURM/PBS: docs/large_clouds.md).
+
+Start-up is paid once per worker, not per chunk: as soon as the workers are up, each builds the run's engine
+(:func:`prepare`: the flow from the prepared-mesh cache when the cache directory is shared, the wall models,
+the tracker, numba's kernels loaded), in parallel with the client building its own; every chunk then reuses it
+(:func:`track_chunk`). The client checkpoints every chunk it receives and merges them in chunk order, so the
+outputs are those of the in-process run, whatever the worker count.
 """
 
 from __future__ import annotations
 
 import os
+import threading
 import time
 
 from bouncestick.errors import InputError
@@ -38,80 +42,134 @@ def parse_scheduler(text: str) -> tuple[str, object]:
     return target
 
 
-def _client(target):
-    from distributed import Client, LocalCluster
+class DaskSession:
+    """The client (and, for ``local:N``, the LocalCluster) of one run. Created before the client builds its own
+    engine: the workers are told to build theirs (:func:`prepare`) at once, so that start-up overlaps."""
 
-    kind, value = target
-    if kind == "local":
-        threads = max(1, (os.cpu_count() or 1) // value)
-        cluster = LocalCluster(n_workers=value, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs=40)
-        return Client(cluster), cluster, threads
-    try:
-        return Client(value, timeout=30), None, None
-    except (OSError, TimeoutError) as exc:
-        raise InputError(f"--scheduler {value!r}: cannot connect to the Dask scheduler: {exc}") from None
+    def __init__(self, target, spec):
+        from dataclasses import replace
+
+        from distributed import Client, LocalCluster
+
+        kind, value = target
+        self.cluster = None
+        if kind == "local":
+            threads = max(1, (os.cpu_count() or 1) // value)  # the workers share this machine's cores
+            self.cluster = LocalCluster(n_workers=value, threads_per_worker=1, processes=True,
+                                        dashboard_address=None, silence_logs=40)
+            self.client = Client(self.cluster)
+        else:
+            threads = None  # a worker's numba threads: its own NUMBA_NUM_THREADS (docs/large_clouds.md)
+            try:
+                self.client = Client(value, timeout=30)
+            except (OSError, TimeoutError) as exc:
+                raise InputError(f"--scheduler {value!r}: cannot connect to the Dask scheduler: {exc}") from None
+        self.spec = replace(spec, threads=threads)
+        self.t0 = time.perf_counter()
+        self.spec_f = self.client.scatter(self.spec, broadcast=True)
+        # one preparation per worker, pinned to it; chunks submitted later queue behind it on that worker
+        self.ready = [self.client.submit(prepare, self.spec_f, key=f"bouncestick-prepare-{spec.key}-{i}",
+                                         workers=[w], allow_other_workers=False, pure=False)
+                      for i, w in enumerate(self.client.scheduler_info().get("workers", {}))]
+
+    @property
+    def workers(self) -> int:
+        return max(1, len(self.client.scheduler_info().get("workers", {})))
+
+    def close(self) -> None:
+        if self.client is not None:
+            self.client.close()
+            self.client = None
+        if self.cluster is not None:
+            self.cluster.close()
+            self.cluster = None
 
 
-def run_on_dask(target, spec, plan, ckpt, merger, progress, n_total) -> None:
+# ---------------------------------------------------------------------- in the worker processes
+_ENGINE: dict = {}  # this worker's engine, by RunSpec.key (one run's at a time)
+_LOCK = threading.Lock()  # a worker with several Dask threads builds one engine and tracks one chunk at a time
+
+
+def _engine(spec):
+    key = spec.key
+    if key not in _ENGINE:
+        from .engine import Engine
+
+        _ENGINE.clear()
+        _ENGINE[key] = Engine(spec)
+    if spec.threads:  # numba's thread count is per calling thread: set it in the thread that runs the task
+        import numba
+
+        numba.set_num_threads(max(1, min(int(spec.threads), numba.config.NUMBA_NUM_THREADS)))
+    return _ENGINE[key]
+
+
+def prepare(spec) -> float:
+    """Build this worker's engine for the run (once): the flow, from the prepared-mesh cache when it has an
+    entry; the wall models; the tracker (numba's kernels loaded from their cache). Returns the seconds taken."""
+    t = time.perf_counter()
+    with _LOCK:
+        _engine(spec)
+    return time.perf_counter() - t
+
+
+def track_chunk(spec, b0: int, b1: int) -> dict:
+    """Track blocks [b0, b1) with this worker's engine (built by :func:`prepare`, or here if it was not)."""
+    with _LOCK:  # the engine's wall models keep per-call state: one chunk at a time per process
+        return _engine(spec).track(b0, b1)
+
+
+# ---------------------------------------------------------------------- in the client
+def run_on_dask(session: DaskSession, plan, ckpt, merger, progress, n_total) -> None:
     """Track the chunks of ``plan`` not yet in ``ckpt`` on the workers, at most two per worker in flight;
     checkpoint each result as it arrives and merge in chunk order."""
-    from dataclasses import replace
-
     from distributed import as_completed
 
-    from .engine import remote_track
     from .outputs import _die_here_for_tests
     from .run import _progress
 
-    client, cluster, threads = _client(target)
-    try:
-        spec = replace(spec, threads=threads)
-        workers = max(1, len(client.scheduler_info().get("workers", {})))
-        todo = [k for k in range(len(plan)) if not ckpt.has(k)]
-        pending = {}  # results received out of order, merged when their turn comes
-        nxt, done, t0 = 0, 0, time.perf_counter()
-        spec_f = client.scatter(spec, broadcast=True)
-        queue = iter(todo)
-        futures = as_completed()
-        index = {}
+    client, spec_f, key = session.client, session.spec_f, session.spec.key
+    todo = [k for k in range(len(plan)) if not ckpt.has(k)]
+    pending = {}  # results received out of order, merged when their turn comes
+    nxt, done, t0 = 0, 0, time.perf_counter()
+    queue = iter(todo)
+    futures = as_completed()
+    index = {}
 
-        def submit():
-            k = next(queue, None)
-            if k is not None:
-                f = client.submit(remote_track, spec_f, *plan[k], key=f"bouncestick-chunk-{spec.key}-{k}", pure=False)
-                index[f.key] = k
-                futures.add(f)
+    def submit():
+        k = next(queue, None)
+        if k is not None:
+            f = client.submit(track_chunk, spec_f, *plan[k], key=f"bouncestick-chunk-{key}-{k}", pure=False)
+            index[f.key] = k
+            futures.add(f)
 
-        for _ in range(2 * workers):
-            submit()
+    for _ in range(2 * session.workers):
+        submit()
 
-        def merge_ready():
-            nonlocal nxt, done
-            while nxt < len(plan) and (nxt in pending or ckpt.has(nxt)):
-                chunk = pending.pop(nxt) if nxt in pending else ckpt.load(nxt)
-                merger.add(chunk)
-                _die_here_for_tests(f"merged-{nxt + 1}")
-                done += int(chunk["n"])
-                nxt += 1
-                _progress(done, n_total, merger.n_impacts, t0, progress)
+    def merge_ready():
+        nonlocal nxt, done
+        while nxt < len(plan) and (nxt in pending or ckpt.has(nxt)):
+            chunk = pending.pop(nxt) if nxt in pending else ckpt.load(nxt)
+            merger.add(chunk)
+            _die_here_for_tests(f"merged-{nxt + 1}")
+            done += int(chunk["n"])
+            nxt += 1
+            _progress(done, n_total, merger.n_impacts, t0, progress)
 
+    merge_ready()
+    for f in futures:
+        k = index.pop(f.key)
+        chunk = f.result()
+        f.release()
+        ckpt.save(k, chunk)
+        _die_here_for_tests(f"chunk-{k + 1}")
+        pending[k] = chunk
         merge_ready()
-        for f in futures:
-            k = index.pop(f.key)
-            chunk = f.result()
-            f.release()
-            ckpt.save(k, chunk)
-            _die_here_for_tests(f"chunk-{k + 1}")
-            pending[k] = chunk
-            merge_ready()
-            submit()
-        merge_ready()
-        if nxt != len(plan):
-            raise RuntimeError(f"Dask run merged {nxt} of {len(plan)} chunks")
-        if progress is not None:
-            progress.write("\n")
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        submit()
+    merge_ready()
+    if nxt != len(plan):
+        raise RuntimeError(f"Dask run merged {nxt} of {len(plan)} chunks")
+    if progress is not None:
+        seconds = [f.result() for f in session.ready]  # raised already if a worker could not build its engine
+        progress.write(f"\n{session.workers} Dask workers; engine built in {min(seconds):.1f}-{max(seconds):.1f} s "
+                       "each (once per worker)\n" if seconds else "\n")

@@ -231,17 +231,3 @@ def impact_table(imp, wall_logs) -> dict:
     for k in ("cor_n", "cor_t", "spin_in", "spin_out", "velocity_out", "temperature", "wall_temperature"):
         table[k][a] = wl[k][b]
     return table
-
-
-# ---------------------------------------------------------------------- Dask workers
-_ENGINE: dict = {}
-
-
-def remote_track(spec: RunSpec, b0: int, b1: int) -> dict:
-    """Track one chunk in a Dask worker: the worker builds the engine once per run (the flow is read once,
-    from the prepared-mesh cache when it has an entry) and reuses it for every chunk it is given."""
-    key = spec.key
-    if key not in _ENGINE:
-        _ENGINE.clear()  # one run's engine at a time
-        _ENGINE[key] = Engine(spec)
-    return _ENGINE[key].track(b0, b1)

@@ -208,19 +208,30 @@ def run_scene(scene: Scene, output_dir=None, count=None, seed=None, progress=sys
     n_total = (scene.particles["count"] if count is None else count) * len(scene.particles["diameters"])
     keep = n_total <= KEEP_LIMIT if keep is None else keep
     spec = RunSpec(scene, count, seed, keep=keep)
-    engine = Engine(spec)  # reads the flow, builds wall models and tracker, checks the injection
-    if progress is not None:
-        for note in engine.flow.notes:
-            progress.write(f"note: {note}\n")
-    plan = engine.chunks(chunk_size)
-    models = engine.models
-    staging = StagedOutput(out, resume=resume)  # checks that the directory is writable before any tracking
+    if cluster is not None:
+        from .distributed import DaskSession
+
+        cluster = DaskSession(cluster, spec)  # the workers build their engines while this process builds its own
+    try:
+        engine = Engine(spec)  # reads the flow, builds wall models and tracker, checks the injection
+        if progress is not None:
+            for note in engine.flow.notes:
+                progress.write(f"note: {note}\n")
+        plan = engine.chunks(chunk_size)
+        models = engine.models
+        staging = StagedOutput(out, resume=resume)  # checks that the directory is writable before any tracking
+    except BaseException:
+        if cluster is not None:
+            cluster.close()
+        raise
     merger = None
     try:
         ckpt = Checkpoint(staging.folder, _fingerprint(scene, engine, chunk_size, count, seed), resume)
     except InputError:  # another run's checkpoint: leave it as it is
         staging.keep()
         staging.discard()
+        if cluster is not None:
+            cluster.close()
         raise
     try:
         if resume and progress is not None:
@@ -233,7 +244,7 @@ def run_scene(scene: Scene, output_dir=None, count=None, seed=None, progress=sys
         else:
             from .distributed import run_on_dask
 
-            run_on_dask(cluster, spec, plan, ckpt, merger, progress, engine.n)
+            run_on_dask(cluster, plan, ckpt, merger, progress, engine.n)
         merger.close()
         tmp = staging.folder
         mass_c = engine.class_mass
@@ -264,6 +275,8 @@ def run_scene(scene: Scene, output_dir=None, count=None, seed=None, progress=sys
     finally:
         if merger is not None:
             merger.close()
+        if cluster is not None:
+            cluster.close()
         staging.discard()
     return RunResult(scene, out, summary, track, impacts, dep)
 
