@@ -82,12 +82,13 @@ def _die_here_for_tests(point: str) -> None:
     """Tests of atomicity kill the run at a named point: env BOUNCESTICK_KILL_AT = "point" (SIGKILL) or
     "point:INT" (SIGINT, as Ctrl-C). Points: tracking (before the first chunk), chunk-N (N chunks checkpointed),
     merged-N (N chunks appended to impacts.h5, the file open), writing (deposition.vtp written, the rest not),
-    written (every file written, before the move), commit (during the move)."""
+    written (every file written, before the move), commit (during the move). Honoured only under pytest
+    (PYTEST_CURRENT_TEST set, as pytest does and its subprocesses inherit): a stray variable kills no real run."""
     import os
     import signal
 
     where, _, sig = os.environ.get("BOUNCESTICK_KILL_AT", "").partition(":")
-    if where == point:
+    if where == point and os.environ.get("PYTEST_CURRENT_TEST"):
         os.kill(os.getpid(), signal.SIGINT if sig == "INT" else signal.SIGKILL)
 
 

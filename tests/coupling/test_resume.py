@@ -7,6 +7,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 
 import h5py
 import numpy as np
@@ -69,7 +70,8 @@ def reference(tmp_path_factory):
                                    pytest.param("written", marks=pytest.mark.slow)])
 def test_sigkill_then_resume_gives_the_uninterrupted_result(reference, tmp_path, point):
     """Killed during tracking (2 of 3 chunks checkpointed), while chunk 1 is being appended to impacts.h5,
-    while the run writes its files (deposition.vtp written), after it wrote them (before the move)."""
+    while the run writes its files (deposition.vtp written), after it wrote them (before the move); the last
+    two, one run each from a fresh start, are slow: the default suite covers them in the test below."""
     scene, ref, previous = reference
     out = tmp_path / "out"
     shutil.copytree(previous, out)
@@ -82,6 +84,42 @@ def test_sigkill_then_resume_gives_the_uninterrupted_result(reference, tmp_path,
     assert r.returncode == 0, r.stderr
     assert_same(result(out), ref)
     assert not (out / ".incomplete-run").exists()
+
+
+def test_killed_while_writing_and_after_writing_then_resumed(reference, tmp_path):
+    """The default suite's variant of the thorough test above for the writing points, in one directory: a run
+    killed while it writes its files (deposition.vtp written, the rest not), its --resume killed again after
+    every file is written (before the move), and a last --resume: until that one completes the directory holds
+    the previous complete results byte for byte, then exactly the uninterrupted run's."""
+    scene, ref, previous = reference
+    out = tmp_path / "out"
+    shutil.copytree(previous, out)
+    before = products(out)
+    checkpoint = out / ".incomplete-run" / "checkpoint"
+    for point, extra in (("writing", ()), ("written", ("--resume",))):
+        r = run(scene, out, *extra, kill_at=point)
+        assert r.returncode == -9, (point, r.stderr)
+        assert products(out) == before, point
+        assert sorted(p.name for p in checkpoint.glob("chunk-*")) == [f"chunk-{k:06d}.npz" for k in range(3)]
+    r = run(scene, out, "--resume")
+    assert r.returncode == 0, r.stderr
+    assert_same(result(out), ref)
+    assert products(out) != before and not (out / ".incomplete-run").exists()
+
+
+def test_kill_hook_is_honoured_only_under_pytest(monkeypatch):
+    """BOUNCESTICK_KILL_AT outside a test (no PYTEST_CURRENT_TEST) kills nothing; under pytest it signals
+    (SIGINT here, so that this process survives it as KeyboardInterrupt)."""
+    from coupling.outputs import _die_here_for_tests
+
+    monkeypatch.setenv("BOUNCESTICK_KILL_AT", "somewhere:INT")
+    with pytest.raises(KeyboardInterrupt):
+        _die_here_for_tests("somewhere")
+        time.sleep(1)  # the signal is delivered between bytecodes: well before this ends
+    _die_here_for_tests("elsewhere")  # another point: nothing
+    monkeypatch.delenv("PYTEST_CURRENT_TEST")
+    _die_here_for_tests("somewhere")
+    time.sleep(0.1)
 
 
 def test_ctrl_c_keeps_the_checkpoint_and_resume_continues(reference, tmp_path):
