@@ -88,6 +88,7 @@ class DaskSession:
 # ---------------------------------------------------------------------- in the worker processes
 _ENGINE: dict = {}  # this worker's engine, by RunSpec.key (one run's at a time)
 _LOCK = threading.Lock()  # a worker with several Dask threads builds one engine and tracks one chunk at a time
+_BUILDS = [0]  # engines this process has built (tests: one per worker, whatever the number of chunks)
 
 
 def _engine(spec):
@@ -97,6 +98,7 @@ def _engine(spec):
 
         _ENGINE.clear()
         _ENGINE[key] = Engine(spec)
+        _BUILDS[0] += 1
     if spec.threads:  # numba's thread count is per calling thread: set it in the thread that runs the task
         import numba
 
@@ -111,6 +113,10 @@ def prepare(spec) -> float:
     with _LOCK:
         _engine(spec)
     return time.perf_counter() - t
+
+
+def builds() -> int:
+    return _BUILDS[0]
 
 
 def track_chunk(spec, b0: int, b1: int) -> dict:

@@ -10,11 +10,22 @@ from .conftest import channel_scene
 from .test_resume import SCENE, assert_same, result
 
 
-def test_local_cluster_of_two_gives_the_in_process_result(tmp_path):
+def test_local_cluster_of_two_gives_the_in_process_result(tmp_path, monkeypatch):
+    """Also: each worker built the run's engine once, for all the chunks it tracked."""
     pytest.importorskip("distributed")
+    from coupling import distributed
     from coupling.run import run_scene
     from coupling.scene import load_scene
 
+    built = {}
+    close = distributed.DaskSession.close
+
+    def count_then_close(self):
+        if self.client is not None:
+            built.update(self.client.run(distributed.builds))
+        close(self)
+
+    monkeypatch.setattr(distributed.DaskSession, "close", count_then_close)
     (tmp_path / "s.toml").write_text(SCENE)
     sc = load_scene(tmp_path / "s.toml")
     here = run_scene(sc, output_dir=tmp_path / "here", chunk_size=30, progress=None)
@@ -22,6 +33,7 @@ def test_local_cluster_of_two_gives_the_in_process_result(tmp_path):
     assert here.summary["chunks"] == 1 and dask.summary["chunks"] == 3
     assert_same(result(here.output_dir), result(dask.output_dir))
     assert dask.summary["impacts"] > 30
+    assert sorted(built.values()) == [1, 1]  # two workers, three chunks: one engine each
 
 
 @pytest.mark.parametrize("value, words", [("local:0", "local:N with N >= 1"), ("nowhere", "tcp://HOST:PORT")])
