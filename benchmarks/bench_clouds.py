@@ -3,7 +3,9 @@ particle count, with and without trajectories, and throughput against Dask worke
 of 1 and of 2 workers).
 
 Each run is its own process (``python -m bouncestick.cli run``), measured from outside: wall time, and peak
-resident memory (ru_maxrss of the child from ``os.wait4``; RSS is also sampled every few seconds). Before the
+resident memory (ru_maxrss of the child from ``os.wait4``; RSS is also sampled every few seconds), and CPU
+seconds (user + system of the run and of the processes it reaped: a LocalCluster's workers), which, unlike the
+wall time, does not depend on what else the machine runs. Before the
 first timed point a run with trajectories and impacts on every diameter class loads (or compiles) every numba
 kernel and fills the prepared-mesh cache. A run that passes ``--time-limit`` is stopped with SIGINT (it exits
 130 keeping its checkpoint): it is recorded as partial, with the particles of its checkpointed chunks, its
@@ -113,6 +115,7 @@ def run(scene_path: Path, total: int, out: Path, *extra, time_limit=None, max_di
     stderr = err.read()
     err.close()
     row = {"particles": count * N_CLASSES, "wall_s": wall, "peak_rss_mb": usage.ru_maxrss / 1024,
+           "cpu_s": usage.ru_utime + usage.ru_stime,  # the run and the processes it waited for (Dask workers)
            "rss_trace": trace, "load_start": load0, "load_end": os.getloadavg()[0], "completed": rc == 0}
     if rc == 0:
         summary = json.loads((out / "summary.json").read_text())
@@ -132,7 +135,8 @@ def run(scene_path: Path, total: int, out: Path, *extra, time_limit=None, max_di
 def describe(r: dict) -> str:
     head = f"{r['particles']:>10,d} particles  trajectories {'on ' if r['trajectories'] else 'off'}  "
     if r["completed"]:
-        return (head + f"wall {r['wall_s']:8.1f} s  peak RSS {r['peak_rss_mb']:6.0f} MB  ({r['impacts']} impacts, "
+        return (head + f"wall {r['wall_s']:8.1f} s  CPU {r['cpu_s']:7.0f} s  peak RSS {r['peak_rss_mb']:6.0f} MB  "
+                f"({r['impacts']} impacts, "
                 f"{r['chunks']} chunks, load {r['load_start']:.1f}-{r['load_end']:.1f})")
     return (head + f"PARTIAL: stopped after {r['wall_s']:.0f} s with {r['particles_done']:,d} particles in "
             f"{r['chunks_done']} chunks, peak RSS {r['peak_rss_mb']:.0f} MB, {r['throughput_per_s']:.0f} particles/s; "
@@ -142,17 +146,20 @@ def describe(r: dict) -> str:
 def dask_runs(scenes, total: int, tmp: Path, repeats: int) -> dict:
     size = ["--chunk-size", str(max(1000, total // 40 // 1000 * 1000))]  # ~40 chunks: both workers stay busy
     times = {"in-process": [], "local:1": [], "local:2": []}
+    cpu = {k: [] for k in times}
     loads = []
     for rep in range(repeats):  # alternating, so that the machine's load falls on all of them alike
         for how in times:
             sched = [] if how == "in-process" else ["--scheduler", how]
             r = run(scenes[False], total, tmp / f"d{how[-1]}{rep}", *sched, *size)
             times[how].append(r["wall_s"])
+            cpu[how].append(r["cpu_s"])
             loads += [r["load_start"], r["load_end"]]
-            print(f"{how:>10}  {r['particles']:,d} particles  wall {r['wall_s']:.1f} s  (load "
+            print(f"{how:>10}  {r['particles']:,d} particles  wall {r['wall_s']:.1f} s  CPU {r['cpu_s']:.0f} s  (load "
                   f"{r['load_start']:.1f}-{r['load_end']:.1f})", flush=True)
     best = {w: min(t) for w, t in times.items()}
-    d = {"particles": total, "chunk_size": int(size[1]), "wall_s": times, "load": [min(loads), max(loads)],
+    d = {"particles": total, "chunk_size": int(size[1]), "wall_s": times, "cpu_s": cpu,
+         "load": [min(loads), max(loads)],
          "speedup_2_vs_1": best["local:1"] / best["local:2"],
          "local2_vs_in_process": best["in-process"] / best["local:2"]}
     print(f"throughput Dask local:2 / local:1 = {d['speedup_2_vs_1']:.2f}, local:2 / in-process = "
@@ -241,7 +248,7 @@ def plot(result: dict, path: Path) -> None:
     d = result.get("dask")
     fig, axes = plt.subplots(1, 3 if d else 2, figsize=(14 if d else 10, 4.4))
     a, b = axes[0], axes[1]
-    counts = sorted({r["particles"] for r in result["runs"]})
+    counts = sorted({r["particles"] for r in result["runs"]}) or [1]
     for traj, style, color in ((False, "o-", "C0"), (True, "s--", "C1")):
         rs = [r for r in result["runs"] if r["trajectories"] == traj]
         label = "trajectories sampled" if traj else "no trajectories"
@@ -268,10 +275,11 @@ def plot(result: dict, path: Path) -> None:
     a.set_ylim(0, top * 1.35)
     a.set_ylabel("peak resident memory [MB]")
     a.set_title("peak memory of the run process", fontsize=10)
-    b.set_yscale("log")
-    b.yaxis.set_major_locator(LogLocator(subs=(1, 2, 5)))
-    b.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:g}"))
-    b.yaxis.set_minor_formatter(NullFormatter())
+    if result["runs"]:
+        b.set_yscale("log")
+        b.yaxis.set_major_locator(LogLocator(subs=(1, 2, 5)))
+        b.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:g}"))
+        b.yaxis.set_minor_formatter(NullFormatter())
     b.set_ylabel("wall time of the run [s]")
     b.set_title("wall time of the run process", fontsize=10)
     title = f"bouncestick run on {result['case']}, {result['cpus']} CPUs shared with other jobs"
