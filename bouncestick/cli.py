@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
-from .kernels.layout import HISTORY_COLUMNS
+from .errors import InputError, require
+from .kernels.layout import HISTORY_COLUMNS, TANGENTIAL_LAWS
 from .model import (
     DEFAULT_TOLERANCE,
     INTEGRATORS,
@@ -68,6 +68,12 @@ def _add_model_flags(p: argparse.ArgumentParser, lists: bool) -> None:
     p.add_argument("--tolerance", type=_number,
                    help=f"local error tolerance of the adaptive integrator, in (0, 0.1] ({DEFAULT_TOLERANCE:g})")
     p.add_argument("--fdt", type=_number, help="time-step factor f_dt of dt = f_dt T_c, --integrator verlet (1e-4)")
+    p.add_argument("--tangential", metavar="{" + ",".join(TANGENTIAL_LAWS) + "}",
+                   help=f"tangential contact law: {TANGENTIAL_LAWS[0]} (default: the paper's spring-dashpot-slider) or "
+                   "mindlin (Mindlin-Deresiewicz microslip); not cundall_strack needs --integrator verlet")
+    p.add_argument("--tangential-damping", action=argparse.BooleanOptionalAction, default=None,
+                   help="tangential dashpot eta_t = eta_n (default on); --no-tangential-damping needs --integrator "
+                   "verlet")
     p.add_argument("--max-contact-time", type=_number, help="contact time limit in T_c (100)")
     p.add_argument("--without", default="", help="comma list of families to switch off: adhesion, plasticity, "
                    "viscoelasticity, squeeze_film, friction, rolling")
@@ -77,8 +83,19 @@ def build_model(args) -> ImpactModel:
     numerics = {k: v for k, v in (
         ("rolling_ratio", args.rolling_ratio), ("gap", args.gap), ("gas_viscosity", args.gas_viscosity),
         ("fdt", args.fdt), ("max_contact_time", args.max_contact_time), ("integrator", args.integrator),
-        ("tolerance", args.tolerance)) if v is not None}
+        ("tolerance", args.tolerance), ("tangential", args.tangential),
+        ("tangential_damping", args.tangential_damping)) if v is not None}
     check_integrator_options(args.integrator, args.fdt, args.tolerance, "--")
+    if args.tangential is not None:
+        require(args.tangential in TANGENTIAL_LAWS, "--tangential", args.tangential,
+                "one of " + ", ".join(TANGENTIAL_LAWS))
+    if (args.integrator or INTEGRATORS[0]) != "verlet":
+        # the adaptive integrator has the damped Cundall-Strack law only (ImpactModel.validate says so for Python)
+        for flag, given in ((f"--tangential {args.tangential}", args.tangential not in (None, TANGENTIAL_LAWS[0])),
+                            ("--no-tangential-damping", args.tangential_damping is False)):
+            if given:
+                raise InputError(f"{flag} needs --integrator verlet (the {args.integrator or INTEGRATORS[0]} "
+                                 "integrator has the damped cundall_strack law only)")
     return ImpactModel.from_names(
         args.particle, args.wall, args.materials, e0=args.e0, work_of_adhesion=args.work_of_adhesion,
         friction=args.friction, yield_stress=args.yield_stress, without=args.without, **numerics,

@@ -8,6 +8,7 @@ import sys
 import pytest
 
 from bouncestick.cli import main
+from bouncestick.model import ImpactModel
 
 BASE = ["--particle", "NH4", "--wall", "molybdenum", "--diameter", "4.9e-6", "--speed", "10", "--angle", "90"]
 
@@ -96,3 +97,57 @@ def test_console_script_exit_status():
     bad = [sys.executable, "-m", "bouncestick.cli", "impact", *BASE[:-2], "--angle", "-5"]
     proc = subprocess.run(bad, capture_output=True, text=True)
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "angle" in proc.stderr
+
+
+OBLIQUE = [*BASE[:-2], "--angle", "30", "--integrator", "verlet", "--fdt", "1e-3"]
+
+
+@pytest.mark.parametrize("flags, changes", [
+    (["--tangential", "mindlin"], {"tangential": "mindlin"}),
+    (["--no-tangential-damping"], {"tangential_damping": False}),
+    (["--tangential", "mindlin", "--no-tangential-damping"], {"tangential": "mindlin", "tangential_damping": False}),
+    (["--tangential", "cundall_strack", "--tangential-damping"], {}),
+])
+def test_tangential_flags_are_the_python_options(capsys, flags, changes):
+    """--tangential / --(no-)tangential-damping give the impact ImpactModel.with_ gives, for impact and sweep."""
+    model = ImpactModel.from_names("NH4", "molybdenum", integrator="verlet", fdt=1e-3)
+    want = model.with_(**changes).impact(4.9e-6, 10.0, 30.0)
+    assert main(["impact", *OBLIQUE, *flags, "--json"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    assert (got["cor_n"], got["cor_t"], got["omega"]) == (want.cor_n, want.cor_t, want.omega)
+    assert main(["sweep", *OBLIQUE, *flags]) == 0
+    row = next(csv.DictReader(capsys.readouterr().out.splitlines()))
+    assert float(row["cor_t"]) == pytest.approx(want.cor_t, rel=1e-12)
+
+
+def test_tangential_flags_change_the_result(capsys):
+    """The flags reach the kernel: switching the law or the dashpot changes CoR_t of an oblique impact."""
+    cor_t = []
+    for flags in ([], ["--tangential", "mindlin"], ["--no-tangential-damping"]):
+        assert main(["impact", *OBLIQUE, *flags, "--json"]) == 0
+        cor_t.append(json.loads(capsys.readouterr().out)["cor_t"])
+    assert len(set(cor_t)) == 3, cor_t
+
+
+def test_help_lists_the_choices(capsys):
+    with pytest.raises(SystemExit):
+        main(["impact", "--help"])
+    out = capsys.readouterr().out
+    for text in ("--integrator {adaptive,verlet}", "--tangential {cundall_strack,mindlin}",
+                 "--tangential-damping, --no-tangential-damping"):
+        assert text in out, text
+
+
+@pytest.mark.parametrize("flags, words", [
+    (["--integrator", "rk4"], ["integrator", "rk4", "adaptive, verlet"]),
+    (["--tangential", "hertz"], ["--tangential", "hertz", "cundall_strack, mindlin"]),
+    (["--tangential", "mindlin"], ["--tangential mindlin", "--integrator verlet"]),
+    (["--no-tangential-damping"], ["--no-tangential-damping", "--integrator verlet"]),
+    (["--integrator", "verlet", "--tangential", "hertz"], ["--tangential", "hertz"]),
+])
+def test_bad_integrator_or_tangential_one_line_exit_2(capsys, flags, words):
+    assert main(["impact", *BASE[:-2], "--angle", "30", *flags]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    for w in words:
+        assert w in err, (w, err)
