@@ -19,6 +19,7 @@ from .integrators.adaptive import resolve_adaptive
 from .kernels import layout as L
 from .kernels.approach import approach
 from .kernels.damping import damping_coefficient
+from .kernels.energy import project_no_gain
 from .kernels.normal import (
     escape_work,
     flattened_radius,
@@ -265,6 +266,9 @@ def resolve_impact(radius, speed, angle, spin0, pair, flags, hist, every, out):
     out[7] = max_fn
     out[8] = steps
     out[11] = dt
+    if gamma == 0.0 and separated and not captured:
+        # without adhesion the exact rebound cannot gain energy; the scheme's O(f_dt^2.2) error could (kernels.energy)
+        vn, vt, om = project_no_gain(vn, vt, om, vn1, vt0, spin0, mass, inertia)
     out[4] = om
     if separated and not captured:
         vn3 = vn - dv_film  # squeeze film on rebound (eq 22)

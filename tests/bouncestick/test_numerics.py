@@ -34,8 +34,8 @@ def kinetic_energy(m_p, radius, vn, vt, omega):
 def test_no_energy_gain_without_adhesion():
     """Without adhesion nothing in the model can give energy back beyond what came in: a random sweep of
     speed, angle, spin, e0, friction and diameter never leaves with more kinetic energy (translation + spin)
-    than it brought. Slack 1e-9 relative: the symplectic integrator's energy error at f_dt = 1e-4; the adaptive
-    integrator (default) projects onto the bound (docs/physics.md), at its default and its loosest tolerance."""
+    than it brought. Both integrators project the rebound onto the bound (kernels/energy.py, docs/physics.md):
+    slack 1e-12, the rounding of the energies computed here. test_edges.py covers every allowed f_dt/tolerance."""
     rng = np.random.default_rng(7)
     n = 300
     d = 10 ** rng.uniform(-6.5, -2.5, n)
@@ -52,7 +52,7 @@ def test_no_energy_gain_without_adhesion():
         e_in = kinetic_energy(mass, d / 2, v * np.sin(th), v * np.cos(th), spin)
         spin_out = np.where(res["stuck"], 0, res["omega"])
         e_out = kinetic_energy(mass, d / 2, res["vn_rebound"], res["vt_rebound"], spin_out)
-        assert (e_out <= e_in * (1 + 1e-9)).all(), np.max(e_out / e_in)
+        assert (e_out <= e_in * (1 + 1e-12)).all(), np.max(e_out / e_in)
 
 
 def test_extremes_are_finite_and_bounded():
