@@ -56,3 +56,48 @@ def test_no_energy_gain_at_any_setting(integrator):
             assert (tangential_out <= tangential_in * (1 + 1e-12)).all(), (p, w, e0, plastic, mu, law, damp, numerics)
             worst = max(worst, float(np.max(e_out / e_in)))
     assert 0.999 < worst <= 1.0 + 1e-12  # the grid reaches the elastic limit, where a gain would show
+
+
+def _threshold(model, angle, lo, hi, rel=1e-8):
+    """The stuck -> rebound speed of NH4 4.9 um in [lo, hi], by bisection."""
+    assert model.impact(4.9e-6, lo, angle).stuck and not model.impact(4.9e-6, hi, angle).stuck
+    while hi - lo > rel * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if model.impact(4.9e-6, mid, angle).stuck else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+# grazing with every family on (the squeeze film holds a weak rebound near 51.92 m/s) and normal without the
+# film (adhesive capture near 1.7285 m/s): (angle, families off, bracket in m/s)
+THRESHOLDS = [(2.0, (), (45.0, 60.0)), (90.0, ("squeeze_film",), (1.4, 2.0))]
+
+
+@pytest.mark.parametrize("angle, without, bracket", THRESHOLDS)
+def test_capture_threshold_converges_with_the_step(angle, without, bracket):
+    """Verlet's threshold speed V*(f_dt) converges to the reference (adaptive at tolerance 1e-8) at first
+    order: V*/V*_ref - 1 = +0.078-0.082 f_dt measured (cases/capture_band; docs/physics.md, "Capture band"),
+    so the band at f_dt = 1e-2 is +0.08 %: the issue's flip (51.94 m/s, 2 deg: stuck at 1e-2, rebound at 1e-5)
+    is inside it."""
+    m = ImpactModel.from_names("NH4", "molybdenum", without=without)
+    ref = _threshold(m.with_(tolerance=1e-8), angle, *bracket)
+    offsets = [_threshold(m.with_(integrator="verlet", fdt=f), angle, *bracket) / ref - 1 for f in (1e-2, 1e-3, 1e-4)]
+    for f, off in zip((1e-2, 1e-3, 1e-4), offsets, strict=True):
+        assert 0.05 * f < off < 0.1 * f, (f, offsets)  # first order, Verlet sticks a little more
+    if angle == 2.0:
+        assert ref < 51.94 < ref * (1 + offsets[0])
+        assert m.with_(integrator="verlet", fdt=1e-2).impact(4.9e-6, 51.94, angle).stuck
+        assert not m.with_(integrator="verlet", fdt=1e-4).impact(4.9e-6, 51.94, angle).stuck
+
+
+@pytest.mark.parametrize("angle, without, bracket", THRESHOLDS)
+def test_capture_threshold_converges_with_the_tolerance(angle, without, bracket):
+    """The adaptive integrator's V*(tolerance) approaches V*(1e-8): within 2e-3 at every tolerance up to 0.1
+    (the step is then limited by 0.25 T_c and the events, not by the tolerance), 1e-4 at 1e-5 and 1e-5 at the
+    default 1e-6; and Verlet's at f_dt = 1e-5 agrees with the reference to 2e-6 (measured 3e-7 and 8e-7)."""
+    m = ImpactModel.from_names("NH4", "molybdenum", without=without)
+    ref = _threshold(m.with_(tolerance=1e-8), angle, *bracket)
+    for tol, bound in ((MAX_TOLERANCE, 2e-3), (1e-3, 2e-3), (1e-5, 1e-4), (1e-6, 1e-5)):
+        off = _threshold(m.with_(tolerance=tol), angle, *bracket) / ref - 1
+        assert abs(off) < bound, (tol, off)
+    verlet = _threshold(m.with_(integrator="verlet", fdt=1e-5), angle, *bracket, rel=1e-9)
+    assert abs(verlet / ref - 1) < 2e-6
