@@ -1,6 +1,6 @@
-"""Deposition maps on the wall surface (VTK PolyData): one polygon per wall face, with the cell arrays of
-:data:`MAP_FIELDS` (units and meanings; docs/scenes.md has the same table). The pictures are drawn by
-:mod:`coupling.pictures`.
+"""Deposition maps on the wall surface (VTK PolyData, built as :class:`coupling.surface.SurfaceMesh`): one
+polygon per wall face, with the cell arrays of :data:`MAP_FIELDS` (units and meanings; docs/scenes.md has the
+same table). The pictures are drawn by :mod:`coupling.pictures`.
 
 The flux treats the injected cloud as a sample of a steady stream of mass flow rate m_dot:
 flux_f = m_dot * (stuck mass on f / injected mass) / area_f.
@@ -9,7 +9,8 @@ flux_f = m_dot * (stuck mass on f / injected mass) / area_f.
 from __future__ import annotations
 
 import numpy as np
-import pyvista as pv
+
+from .surface import SurfaceMesh
 
 # Every cell array of deposition.vtp: (unit, meaning). Pictures and docs take their labels from here.
 MAP_FIELDS = {
@@ -28,18 +29,18 @@ MAP_FIELDS = {
 
 
 def wall_surface(points: np.ndarray, faces: list[np.ndarray], face_patch: np.ndarray, patch_names,
-                 area: np.ndarray | None = None) -> pv.PolyData:
-    """PolyData of boundary faces given as vertex-index arrays (polygons in cyclic order), with the 'patch'
+                 area: np.ndarray | None = None) -> SurfaceMesh:
+    """A surface of boundary faces given as vertex-index arrays (polygons in cyclic order), with the 'patch'
     cell array (and 'area' [m^2] when given: the tracker's face areas, exact for planar faces)."""
     if not faces:  # a scene without wall patches: an empty map (no points, no faces), still a valid file
-        surf = pv.PolyData()
+        surf = SurfaceMesh()
         surf.cell_data["patch"] = np.zeros(0, np.int64)
         if area is not None:
             surf.cell_data["area"] = np.zeros(0)
         surf.field_data["patch_names"] = np.array(list(patch_names), dtype=str)
         return surf
     cells = np.concatenate([np.concatenate([[len(f)], f]) for f in faces]).astype(np.int64)
-    surf = pv.PolyData(np.asarray(points, float), faces=cells)
+    surf = SurfaceMesh(np.asarray(points, float), faces=cells)
     surf.cell_data["patch"] = np.asarray(face_patch, np.int64)
     if area is not None:
         surf.cell_data["area"] = np.asarray(area, float)
@@ -48,7 +49,7 @@ def wall_surface(points: np.ndarray, faces: list[np.ndarray], face_patch: np.nda
 
 
 def face_surface(points: np.ndarray, face_verts: np.ndarray, face_vert_start: np.ndarray, faces: np.ndarray,
-                 face_patch: np.ndarray, patch_names, area: np.ndarray | None = None) -> pv.PolyData:
+                 face_patch: np.ndarray, patch_names, area: np.ndarray | None = None) -> SurfaceMesh:
     """:func:`wall_surface` of the mesh faces ``faces``, given in CSR form (face f's vertices are
     ``face_verts[face_vert_start[f]:face_vert_start[f + 1]]``), built with array operations: the same PolyData
     (points: the used vertices in increasing id order) without a Python loop over the faces."""
@@ -64,10 +65,7 @@ def face_surface(points: np.ndarray, face_verts: np.ndarray, face_vert_start: np
     head[row] = True
     vid = np.asarray(face_verts, np.int64)[verts[~head]]
     used, inverse = np.unique(vid, return_inverse=True)
-    cells = np.empty(len(verts), np.int64)
-    cells[row] = count
-    cells[~head] = inverse
-    surf = pv.PolyData(np.asarray(points, float)[used], faces=cells)
+    surf = SurfaceMesh.from_polygons(np.asarray(points, float)[used], inverse, np.cumsum(count))
     surf.cell_data["patch"] = np.asarray(face_patch, np.int64)
     if area is not None:
         surf.cell_data["area"] = np.asarray(area, float)
@@ -75,8 +73,8 @@ def face_surface(points: np.ndarray, face_verts: np.ndarray, face_vert_start: np
     return surf
 
 
-def deposition_map(surface: pv.PolyData, face_index: np.ndarray, impact_face, impact_speed, impact_angle,
-                   stuck_face, stuck_mass, injected_mass: float, mass_flow_rate: float | None) -> pv.PolyData:
+def deposition_map(surface: SurfaceMesh, face_index: np.ndarray, impact_face, impact_speed, impact_angle,
+                   stuck_face, stuck_mass, injected_mass: float, mass_flow_rate: float | None) -> SurfaceMesh:
     """Add the deposition cell data (:data:`MAP_FIELDS`) to a copy of ``surface``, which carries 'area'.
 
     ``face_index`` maps a tracker boundary-face id to the row of ``surface`` (-1 if not on the map);
@@ -97,8 +95,8 @@ def deposition_map(surface: pv.PolyData, face_index: np.ndarray, impact_face, im
     return deposition_from_sums(surface, impacts, speed_sum, angle_sum, stuck, mass, injected_mass, mass_flow_rate)
 
 
-def deposition_from_sums(surface: pv.PolyData, impacts, speed_sum, angle_sum, stuck, mass, injected_mass: float,
-                         mass_flow_rate: float | None) -> pv.PolyData:
+def deposition_from_sums(surface: SurfaceMesh, impacts, speed_sum, angle_sum, stuck, mass, injected_mass: float,
+                         mass_flow_rate: float | None) -> SurfaceMesh:
     """The map from per-row tallies (a streaming run accumulates them chunk by chunk): impacts, the sums of
     their speeds and angles, stuck particles and stuck mass per row of ``surface``."""
     out = surface.copy()

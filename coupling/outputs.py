@@ -59,13 +59,13 @@ def write_trajectories(out: Path, samples, diameters, patch_names) -> None:
 
 def write_trajectory_lines(path: Path, pid, t, xyz, diameter) -> None:
     """trajectories.vtp: one polyline per particle from samples sorted by (particle, time)."""
-    import pyvista as pv
+    from .surface import SurfaceMesh
 
     starts = np.flatnonzero(np.r_[True, pid[1:] != pid[:-1]]) if len(pid) else np.zeros(0, np.int64)
     ends = np.r_[starts[1:], len(pid)]
     lines = np.concatenate([np.r_[e - s, np.arange(s, e)] for s, e in zip(starts, ends, strict=True)]) \
         if len(starts) else np.zeros(0, np.int64)
-    poly = pv.PolyData(np.asarray(xyz, float).reshape(-1, 3), lines=lines) if len(pid) else pv.PolyData()
+    poly = SurfaceMesh(np.asarray(xyz, float).reshape(-1, 3), lines=lines) if len(pid) else SurfaceMesh()
     poly.point_data["time"] = t
     poly.point_data["diameter"] = diameter
     poly.point_data["particle"] = pid

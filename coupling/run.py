@@ -362,7 +362,7 @@ def _pictures(scene, dep, boundary, summary, folder: Path) -> None:
     from .pictures.render import render_map
 
     if dep.n_cells:  # no wall patch: no map to draw
-        render_map(dep, folder / "deposition.png", boundary=boundary)
+        render_map(dep.to_pyvista(), folder / "deposition.png", boundary=boundary.to_pyvista())
         plot_profiles(dep, folder / "deposition_profile.png")
     name = f"{scene.path.parent.name}/{scene.path.name}"
     plot_capture_efficiency(summary["per_diameter"], folder / "capture_efficiency.png",

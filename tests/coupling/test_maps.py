@@ -31,11 +31,20 @@ def vtk_area(surface: pv.PolyData) -> np.ndarray:
     return surface.compute_cell_sizes(length=False, area=True, volume=False).cell_data["Area"]
 
 
+def written(surface) -> pv.PolyData:
+    """``surface`` as written to a .vtp file by the run (coupling.surface's writer) and read back by VTK."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        surface.save(Path(folder) / "s.vtp")
+        return pv.read(Path(folder) / "s.vtp")
+
+
 def check_map_faces(flow: FlowField, exact_patch_area: dict, rtol_patch=1e-9):
-    """Every boundary face: area > 0, VTK's area of the polygon = the tracker's face area, the polygon's
-    right-hand normal into the fluid; per patch the areas add up to the exact patch area."""
+    """Every boundary face, in the written .vtp file: area > 0, VTK's area of the polygon = the tracker's face
+    area, the polygon's right-hand normal into the fluid; per patch the areas add up to the exact patch area."""
     faces = np.arange(flow.mesh.n_faces)
-    surf = boundary_surface(flow, faces)
+    surf = written(boundary_surface(flow, faces))
     area = vtk_area(surf)
     assert surf.n_cells == flow.mesh.n_faces
     assert np.all(area > 0)
