@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-FORMAT = 1  # bump when the stored arrays change meaning
+FORMAT = 2  # bump when the stored arrays change meaning
 _CODE = ("mesh.py", "flow.py", "locate.py", "cache.py")  # the preparation code: its source is part of the key
 _OFF = {"0", "off", "false", "no"}
 

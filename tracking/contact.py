@@ -152,12 +152,21 @@ def sweep(p, D, r, smax, TRI, TN, tlo, thi, g_origin, g_inv_h, g_dims, g_start, 
 
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)
-def near_wall_flags(TF_lo, TF_hi, rmax, tlo, thi, g_origin, g_inv_h, g_dims, g_start, g_items):
-    nt = TF_lo.shape[0]
+def near_wall_flags(points, tets, rmax, tlo, thi, g_origin, g_inv_h, g_dims, g_start, g_items):
+    """Per tet: does its bounding box, grown by rmax, overlap a wall triangle's box?  The tet boxes are
+    computed here from the vertices (not stored: 48 bytes per tet that only this set-up step reads)."""
+    nt = tets.shape[0]
     out = np.zeros(nt, dtype=np.bool_)
     for e in numba.prange(nt):
-        lo0, lo1, lo2 = TF_lo[e, 0] - rmax, TF_lo[e, 1] - rmax, TF_lo[e, 2] - rmax
-        hi0, hi1, hi2 = TF_hi[e, 0] + rmax, TF_hi[e, 1] + rmax, TF_hi[e, 2] + rmax
+        lo0 = lo1 = lo2 = np.inf
+        hi0 = hi1 = hi2 = -np.inf
+        for v in range(4):
+            q = tets[e, v]
+            lo0, hi0 = min(lo0, points[q, 0]), max(hi0, points[q, 0])
+            lo1, hi1 = min(lo1, points[q, 1]), max(hi1, points[q, 1])
+            lo2, hi2 = min(lo2, points[q, 2]), max(hi2, points[q, 2])
+        lo0, lo1, lo2 = lo0 - rmax, lo1 - rmax, lo2 - rmax
+        hi0, hi1, hi2 = hi0 + rmax, hi1 + rmax, hi2 + rmax
         i0 = min(max(int((lo0 - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
         j0 = min(max(int((lo1 - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
         k0 = min(max(int((lo2 - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
@@ -201,13 +210,14 @@ class WallIndex:
         self.grid.items = self.ids[self.grid.items] if len(self.ids) else self.grid.items
         self._flags = {}
 
-    def near_wall(self, tet_lo, tet_hi, rmax):
+    def near_wall(self, points, tets, rmax):
+        """Per tet of the mesh (``points``, ``tets``): may a sphere of radius rmax in it touch a wall?"""
         key = float(rmax)
         if key not in self._flags:
             g = self.grid
             if len(self.ids) == 0:
-                self._flags = {key: np.zeros(len(tet_lo), dtype=np.bool_)}
+                self._flags = {key: np.zeros(len(tets), dtype=np.bool_)}
             else:
-                self._flags = {key: near_wall_flags(tet_lo, tet_hi, rmax, self.tlo, self.thi, g.origin,
+                self._flags = {key: near_wall_flags(points, tets, rmax, self.tlo, self.thi, g.origin,
                                                     g.inv_h, g.dims, g.start, g.items)}
         return self._flags[key]

@@ -211,10 +211,6 @@ class FlowField:
         self.mesh = tm = decompose(volume)
         self._set_fields(velocity, density, viscosity, cell_data_to_points)
         self.F = tet_frames(tm.points, tm.tets)
-        tp = tm.points[tm.tets]
-        self.tet_lo = np.ascontiguousarray(tp.min(axis=1))
-        self.tet_hi = np.ascontiguousarray(tp.max(axis=1))
-        del tp
         self.lo = tm.points.min(axis=0)
         self.hi = tm.points.max(axis=0)
         self.grid = Grid.build(self.tet_lo, self.tet_hi, self.lo, self.hi, len(tm.tets))
@@ -253,7 +249,17 @@ class FlowField:
             self.props = np.ascontiguousarray(np.stack(cols, axis=1))
 
     # ------------------------------------------------------------------ the prepared arrays (tracking.cache)
-    _ARRAYS = ("F", "tet_lo", "tet_hi", "lo", "hi", "tet_L", "btri_normal", "face_patch")
+    _ARRAYS = ("F", "lo", "hi", "tet_L", "btri_normal", "face_patch")
+
+    @property
+    def tet_lo(self) -> np.ndarray:
+        """(nt, 3) lower corners of the tets' bounding boxes, computed when asked (not kept: 24 bytes per tet)."""
+        return np.ascontiguousarray(self.mesh.points[self.mesh.tets].min(axis=1))
+
+    @property
+    def tet_hi(self) -> np.ndarray:
+        """(nt, 3) upper corners of the tets' bounding boxes, computed when asked."""
+        return np.ascontiguousarray(self.mesh.points[self.mesh.tets].max(axis=1))
 
     def _prepared(self):
         """(arrays, header): everything the preparation computed from the files, as plain arrays and JSON."""

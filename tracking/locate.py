@@ -107,7 +107,7 @@ def _grid_fill(lo, hi, origin, inv_h, dims):
         if it == 1:
             for b in range(nb):
                 count[b + 1] += count[b]
-            items = np.empty(count[nb], dtype=np.int64)
+            items = np.empty(count[nb], dtype=np.int32)
             fill = count[:-1].copy()
         for e in range(n):
             i0 = min(max(int((lo[e, 0] - origin[0]) * inv_h[0]), 0), dims[0] - 1)
@@ -143,6 +143,11 @@ class Grid:
         origin = domain_lo - pad
         ext = ext + 2 * pad
         h = (ext.prod() / max(target_bins, 1)) ** (1.0 / 3.0)
+        if len(lo):
+            # bins no smaller than twice a typical box along each axis: on a thin (one cell thick, 2-D) mesh the
+            # volume rule alone gives in-plane bins much finer than the cells, and each box then lands in ~20
+            # bins (36 MB of items for 252k tets); with this floor a box overlaps a few bins.
+            h = np.maximum(h, 2.0 * np.median(hi - lo, axis=0))
         dims = np.maximum(1, np.minimum(np.ceil(ext / h), 1024)).astype(np.int64)
         inv_h = dims / ext
         start, items = _grid_fill(np.ascontiguousarray(lo), np.ascontiguousarray(hi), origin, inv_h, dims)

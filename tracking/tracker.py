@@ -260,7 +260,7 @@ class Tracker:
         fate_patch = np.full(n, -1, dtype=np.int64)
         fate_face = np.full(n, -1, dtype=np.int64)
         W = self.walls
-        near = W.near_wall(flow.tet_lo, flow.tet_hi, 0.5 * float(d.max()) if n else 0.0)
+        near = W.near_wall(flow.mesh.points, flow.mesh.tets, 0.5 * float(d.max()) if n else 0.0)
         wg, lg = W.grid, flow.grid
         U = flow.U
         props = flow.props if flow.props.size else np.zeros((1, 1))

@@ -41,7 +41,7 @@ def same_flow(a, b):
     assert len(a.mesh.cell_vertices) == len(b.mesh.cell_vertices)
     for (c1, i1), (c2, i2) in zip(a.mesh.cell_vertices, b.mesh.cell_vertices, strict=True):
         assert np.array_equal(c1, c2) and np.array_equal(i1, i2)
-    for name in ("F", "tet_lo", "tet_hi", "lo", "hi", "tet_L", "btri_normal", "face_patch", "U", "props"):
+    for name in ("F", "lo", "hi", "tet_L", "btri_normal", "face_patch", "U", "props"):
         x, y = getattr(a, name), getattr(b, name)
         assert x.dtype == y.dtype and np.array_equal(x, y), name
     for name in ("origin", "inv_h", "dims", "start", "items"):
