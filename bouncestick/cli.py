@@ -246,6 +246,10 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args) -> int:
+    if args.command in ("impact", "sweep", "run"):  # their kernels call no BLAS (bouncestick/jit_start.py)
+        from .jit_start import start_without_blas
+
+        start_without_blas()
     try:
         return args.func(args)
     except InputError as exc:
