@@ -22,6 +22,7 @@ from functools import cached_property
 import numpy as np
 from numba import njit
 
+from . import warmup
 from .errors import InputError, require
 from .kernels import layout as L
 from .kernels.damping import EFFECTIVE_MASS_FACTOR, alpha_tsuji
@@ -528,6 +529,7 @@ class ImpactModel:
         if strict:
             check_validity_range(d, v)
         out = np.zeros((d.size, N_OUT))
+        warmup.wait()  # a first run compiles this kernel in a second process (bouncestick/warmup.py)
         if pairs is None:
             resolve_batch(0.5 * d, v, np.radians(a), s, self.pair_vector(), self.flag_vector(), out)
         else:

@@ -60,8 +60,13 @@ def _compile_notice(scene: Scene, stream) -> None:
 
     kernels = tracking_kernels()
     if any(t["model"] in ("dem", "dem_surrogate") for t in (scene.wall, *scene.wall["patches"].values())):
+        from bouncestick import warmup
         from bouncestick.solver import resolve_batch
+        from tracking.cache import uncompiled
 
+        dem = any(t["model"] == "dem" for t in (scene.wall, *scene.wall["patches"].values()))
+        if dem and uncompiled([resolve_batch]) and uncompiled(kernels):
+            warmup.start()  # the DEM compiles in a second process while this one compiles the tracker
         kernels.append(resolve_batch)
     compile_notice(kernels, stream)
 
