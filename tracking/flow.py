@@ -251,6 +251,19 @@ class FlowField:
     # ------------------------------------------------------------------ the prepared arrays (tracking.cache)
     _ARRAYS = ("F", "lo", "hi", "tet_L", "btri_normal", "face_patch")
 
+    def share_frames(self, records: np.ndarray) -> None:
+        """Read the barycentric frames from ``records`` from now on and drop the flow's own copy.
+
+        ``records`` (nt, >= 12), C-contiguous float64, must hold this flow's frames in columns 0-11: the tracker's
+        per-tet records begin with them (tracking/tracker.py), and keeping both copies costs 96 bytes per tet
+        (24 MB of the shipped cylinder's 252 000 tets). The kernels read columns 0-11 only, and a wider row
+        has the same numba type, so nothing recompiles."""
+        if not (records.dtype == np.float64 and records.ndim == 2 and records.flags.c_contiguous
+                and records.shape[0] == self.F.shape[0] and records.shape[1] >= 12
+                and np.array_equal(records[:, :12], self.F[:, :12])):
+            raise ValueError("share_frames: the records do not begin with this flow's frames")
+        self.F = records
+
     @property
     def tet_lo(self) -> np.ndarray:
         """(nt, 3) lower corners of the tets' bounding boxes, computed when asked (not kept: 24 bytes per tet)."""
@@ -267,6 +280,7 @@ class FlowField:
         pack_tetmesh(self.mesh, arrays)
         for name in self._ARRAYS:
             arrays["ff_" + name] = getattr(self, name)
+        arrays["ff_F"] = np.ascontiguousarray(self.F[:, :12])  # frames only, if shared with a tracker's records
         g = self.grid
         for name in ("origin", "inv_h", "dims", "start", "items"):
             arrays["grid_" + name] = getattr(g, name)

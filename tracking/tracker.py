@@ -127,12 +127,13 @@ class Tracker:
         raw = np.zeros(nt * 32 + 8)
         off = (-raw.ctypes.data % 64) // 8
         rec = raw[off:off + nt * 32].reshape(nt, 32)
-        rec[:, :12] = flow.F
+        rec[:, :12] = flow.F[:, :12]
         if flow.interp_mode == 0:
             rec[:, 12:24] = flow.U[tm.tets].reshape(-1, 12)
         rec[:, 24:28] = tm.nbr
         rec[:, 28] = flow.tet_L
         self.rec = rec
+        flow.share_frames(rec)  # the flow locates and interpolates from these rows: one copy of the frames
         self._no_nbr = np.zeros((0, 4), dtype=np.int64)
         self.walls = WallIndex(tm.points, tm.btri, flow.btri_normal, self.btype == K.WALL, flow.lo, flow.hi)
         ip[K.IP_HASWALL] = int(len(self.walls.ids) > 0)
