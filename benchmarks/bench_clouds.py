@@ -2,7 +2,7 @@
 particle count, with and without trajectories, and throughput against Dask workers (in-process, LocalCluster
 of 1 and of 2 workers).
 
-Each run is its own process (``python -m bouncestick.cli run``), measured from outside: wall time, and peak
+Each run is its own process (``python -m bouncestick_cli run``), measured from outside: wall time, and peak
 resident memory (ru_maxrss of the child from ``os.wait4``; RSS is also sampled every few seconds), and CPU
 seconds (user + system of the run and of the processes it reaped: a LocalCluster's workers), which, unlike the
 wall time, does not depend on what else the machine runs. Before the
@@ -81,7 +81,7 @@ def _checkpointed(out: Path) -> tuple[int, list[float]]:
 
 def run(scene_path: Path, total: int, out: Path, *extra, time_limit=None, max_disk_gb=20.0, log=None) -> dict:
     count = max(1, total // N_CLASSES)
-    cmd = [sys.executable, "-m", "bouncestick.cli", "run", str(scene_path), "--count", str(count), "--output",
+    cmd = [sys.executable, "-m", "bouncestick_cli", "run", str(scene_path), "--count", str(count), "--output",
            str(out), "--quiet", *extra]
     err = open(out.parent / f"{out.name}.stderr", "w+")
     load0 = os.getloadavg()[0]

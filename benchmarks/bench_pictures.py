@@ -87,7 +87,7 @@ def main() -> None:
         return
     results = Path(args.results) if args.results else Path(tempfile.mkdtemp(prefix="bench_pictures_run_"))
     if not args.results:
-        subprocess.run([sys.executable, "-m", "bouncestick.cli", "run", str(SCENE), "--output", str(results),
+        subprocess.run([sys.executable, "-m", "bouncestick_cli", "run", str(SCENE), "--output", str(results),
                         "--quiet"], check=True, cwd=ROOT, env=dict(os.environ, PYTHONPATH=str(ROOT)))
     trees = {f"baseline {args.baseline}": baseline_tree(args.baseline), "this checkout": ROOT}
     rounds = {label: [] for label in trees}

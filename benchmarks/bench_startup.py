@@ -39,7 +39,7 @@ def child(args) -> None:
 
     times["import numba"] = time.perf_counter() - t
     t = time.perf_counter()
-    import bouncestick.cli as bcli
+    import bouncestick_cli as bcli
     import coupling.run  # noqa: F401
     from coupling.profile import RunProfile
     from tracking.cache import tracking_kernels, uncompiled

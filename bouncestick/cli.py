@@ -1,4 +1,5 @@
-"""Command line: ``bouncestick impact``, ``bouncestick sweep`` (and ``run``/``show`` from :mod:`coupling`).
+"""Command line of the plugin: ``bouncestick impact``, ``sweep`` and ``surrogate`` (the ``bouncestick`` command,
+:mod:`bouncestick_cli`, adds ``run`` and ``show`` from :mod:`coupling`).
 
 Bad input prints one line naming the parameter and exits with status 2.
 """
@@ -201,9 +202,9 @@ def _join_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
-def make_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="bouncestick", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True)
+def add_commands(sub) -> None:
+    """The plugin's commands: impact, sweep, surrogate (the ``bouncestick`` command adds run and show from
+    :mod:`coupling`, see :mod:`bouncestick_cli`)."""
     p = sub.add_parser("impact", help="one impact of a sphere on a flat wall")
     _add_model_flags(p, lists=False)
     p.add_argument("--history", metavar="FILE.csv", help="write the time history of the contact")
@@ -216,12 +217,15 @@ def make_parser() -> argparse.ArgumentParser:
     from .surrogate_cli import add_command as add_surrogate
 
     add_surrogate(sub)
-    try:
-        from coupling.cli import add_commands
-    except ImportError:  # the coupling package is optional for the plugin alone
-        pass
-    else:
-        add_commands(sub)
+
+
+def make_parser(*more_commands, description: str = "one sphere hitting a flat wall: the bounce-stick plugin's "
+                "commands") -> argparse.ArgumentParser:
+    """The parser of the plugin's commands, and of ``more_commands`` (functions adding subcommands)."""
+    parser = _Parser(prog="bouncestick", description=description)
+    sub = parser.add_subparsers(dest="command", required=True)
+    for add in (add_commands, *more_commands):
+        add(sub)
     return parser
 
 
@@ -231,8 +235,10 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     print(f"bouncestick: warning: {text}", file=sys.stderr if file is None else file)
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = make_parser()
+def main(argv: list[str] | None = None, parser: argparse.ArgumentParser | None = None) -> int:
+    """Parse ``argv`` (default: the command line) with ``parser`` (default: the plugin's commands) and run the
+    command; returns the exit status (2 for bad input, with one line on stderr)."""
+    parser = make_parser() if parser is None else parser
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(_join_negative_values(argv))
     with warnings.catch_warnings():  # restored on return (main() may be called from Python, e.g. tests)
@@ -264,4 +270,4 @@ if __name__ == "__main__":
     sys.exit(main())
 
 
-__all__ = ["main", "make_parser"]
+__all__ = ["add_commands", "main", "make_parser"]

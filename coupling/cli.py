@@ -1,4 +1,5 @@
-"""``bouncestick run SCENE.toml`` and ``bouncestick show RESULT_DIR`` (added to the bouncestick CLI)."""
+"""``bouncestick run SCENE.toml`` and ``bouncestick show RESULT_DIR`` (added to the plugin's commands by
+:mod:`bouncestick_cli`)."""
 
 from __future__ import annotations
 
@@ -77,10 +78,10 @@ def _profiled_run(scene, args, t_imports, t_scene):
 
 def _standalone() -> bool:
     """Whether this process is the ``bouncestick`` command itself (the console script or ``python -m
-    bouncestick.cli``), not Python code calling main() (tests, notebooks)."""
+    bouncestick_cli``), not Python code calling main() (tests, notebooks)."""
     main = sys.modules.get("__main__")
     spec = getattr(main, "__spec__", None)
-    if spec is not None and spec.name in ("bouncestick.cli", "bouncestick.__main__"):
+    if spec is not None and spec.name == "bouncestick_cli.__main__":
         return True
     return Path(getattr(main, "__file__", "") or "").name == "bouncestick" and not hasattr(sys, "ps1")
 

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from bouncestick import ImpactModel, InputError
-from bouncestick.cli import main
 from bouncestick.model import MAX_SPEED, MIN_DIAMETER
+from bouncestick_cli import main
 from coupling.scene import MAX_PARTICLES, SceneError, load_scene
 from tracking import FlowField, Tracker, meshgen
 from tracking.errors import FlowFieldError

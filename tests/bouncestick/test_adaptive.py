@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from bouncestick import ImpactModel
-from bouncestick.cli import main
+from bouncestick_cli import main
 
 REF = {"integrator": "verlet", "fdt": 1e-5}
 

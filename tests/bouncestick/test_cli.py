@@ -7,8 +7,8 @@ import sys
 
 import pytest
 
-from bouncestick.cli import main
 from bouncestick.model import ImpactModel
+from bouncestick_cli import main
 
 BASE = ["--particle", "NH4", "--wall", "molybdenum", "--diameter", "4.9e-6", "--speed", "10", "--angle", "90"]
 
@@ -94,7 +94,7 @@ def test_argparse_errors_are_one_line(capsys):
 
 def test_console_script_exit_status():
     """The installed entry point returns 2 and one line on bad input."""
-    bad = [sys.executable, "-m", "bouncestick.cli", "impact", *BASE[:-2], "--angle", "-5"]
+    bad = [sys.executable, "-m", "bouncestick_cli", "impact", *BASE[:-2], "--angle", "-5"]
     proc = subprocess.run(bad, capture_output=True, text=True)
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "angle" in proc.stderr
 

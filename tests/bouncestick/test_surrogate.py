@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from bouncestick import ImpactModel, InputError
-from bouncestick.cli import main
 from bouncestick.surrogate import DEMSurrogate
 from bouncestick.surrogate_io import describe
 from bouncestick.surrogate_kernels import HI_RATIO
+from bouncestick_cli import main
 
 #: issue 11 item 3: NH4 on molybdenum, 1-10 um, 0.5-100 m/s, 5-90 deg, default resolution
 TARGET = {"disagreement": 0.002, "cor_n_p95": 0.01, "cor_n_p99": 0.03}

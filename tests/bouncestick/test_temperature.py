@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from bouncestick import ImpactModel, InputError, load_library
-from bouncestick.cli import main
 from bouncestick.materials import Table
 from bouncestick.models import from_names as comparison_model
+from bouncestick_cli import main
 
 T_NODES = [300.0, 800.0, 1400.0]
 

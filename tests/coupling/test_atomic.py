@@ -21,7 +21,7 @@ SCENE = channel_scene(diameters="[30e-6]", count=20, max_time=0.3)
 
 def run(scene, out, *extra, kill_at=None):
     env = {**os.environ, "BOUNCESTICK_KILL_AT": kill_at or ""}
-    cmd = [sys.executable, "-m", "bouncestick.cli", "run", str(scene), "--output", str(out), "--quiet", *extra]
+    cmd = [sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--output", str(out), "--quiet", *extra]
     return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
 
 

@@ -39,7 +39,7 @@ def test_local_cluster_of_two_gives_the_in_process_result(tmp_path, monkeypatch)
 @pytest.mark.parametrize("value, words", [("local:0", "local:N with N >= 1"), ("nowhere", "tcp://HOST:PORT")])
 def test_bad_scheduler_is_one_line(tmp_path, value, words):
     (tmp_path / "s.toml").write_text(channel_scene(count=2))
-    r = subprocess.run([sys.executable, "-m", "bouncestick.cli", "run", str(tmp_path / "s.toml"), "--output",
+    r = subprocess.run([sys.executable, "-m", "bouncestick_cli", "run", str(tmp_path / "s.toml"), "--output",
                         str(tmp_path / "out"), "--scheduler", value], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and words in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "out").exists()
@@ -47,7 +47,7 @@ def test_bad_scheduler_is_one_line(tmp_path, value, words):
 
 def test_missing_dask_says_how_to_install(tmp_path):
     (tmp_path / "s.toml").write_text(channel_scene(count=2))
-    code = ("import sys; sys.modules['distributed'] = None; from bouncestick.cli import main; "
+    code = ("import sys; sys.modules['distributed'] = None; from bouncestick_cli import main; "
             f"sys.exit(main(['run', {str(tmp_path / 's.toml')!r}, '--scheduler', 'local:2']))")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and 'pip install -e ".[dask]"' in r.stderr

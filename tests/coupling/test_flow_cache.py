@@ -56,7 +56,7 @@ def test_command_ends_without_teardown_and_loses_nothing(tmp_path):
     for fast in ("1", "0"):
         out = tmp_path / f"out{fast}"
         env = dict(os.environ, BOUNCESTICK_FAST_EXIT=fast)
-        p = subprocess.run([sys.executable, "-m", "bouncestick.cli", "run", str(scene), "--output", str(out),
+        p = subprocess.run([sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--output", str(out),
                             "--quiet"], capture_output=True, text=True, env=env, timeout=600)
         assert p.returncode == 0, p.stderr
         assert "injected" in p.stdout and p.stdout.rstrip().endswith(f"results in {out}")
@@ -72,7 +72,7 @@ def test_profile_prints_a_start_up_breakdown(tmp_path, capsys, monkeypatch):
 
     import coupling.run as R
     import tracking.push as K
-    from bouncestick.cli import main
+    from bouncestick_cli import main
 
     monkeypatch.setenv("BOUNCESTICK_CACHE_DIR", str(tmp_path / "cache"))  # a miss first, whatever ran before
     scene = tmp_path / "scene.toml"

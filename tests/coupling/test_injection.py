@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from bouncestick.cli import main
+from bouncestick_cli import main
 from coupling.injection import _closest_distance, face_mass_flux, inject
 from coupling.run import run_scene
 from coupling.scene import SceneError, load_scene

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from bouncestick.cli import main
+from bouncestick_cli import main
 from coupling.run import boundary_surface, run_scene
 from coupling.scene import SceneError, load_scene
 from tracking import FlowField, meshgen

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from bouncestick.cli import main
+from bouncestick_cli import main
 from coupling.pictures.capture import plot_capture_efficiency, wilson_interval
 from coupling.pictures.figure import decade_scale, scaled_label
 from coupling.pictures.mapdata import face_geometry, polygon_geometry, polygons, thin_axis
@@ -292,7 +292,7 @@ def test_render_headless_without_x_warning(tmp_path):
     dep = bend()
     dep.save(tmp_path / "deposition.vtp")
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "VTK_DEFAULT_OPENGL_WINDOW")}
-    run = subprocess.run([sys.executable, "-m", "bouncestick.cli", "show", str(tmp_path), "--screenshot",
+    run = subprocess.run([sys.executable, "-m", "bouncestick_cli", "show", str(tmp_path), "--screenshot",
                           str(tmp_path / "map.png")], capture_output=True, text=True, env=env, cwd=ROOT, timeout=120)
     assert run.returncode == 0, run.stderr
     assert "bad X server" not in run.stderr and "warn" not in run.stderr.lower()

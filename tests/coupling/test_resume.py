@@ -24,7 +24,7 @@ VOLATILE = ("wall_time_s", "wall_model_impacts_per_s", "chunks")  # chunks: asse
 
 def run(scene, out, *extra, kill_at=None):
     env = {**os.environ, "BOUNCESTICK_KILL_AT": kill_at or ""}
-    cmd = [sys.executable, "-m", "bouncestick.cli", "run", str(scene), "--output", str(out), "--quiet",
+    cmd = [sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--output", str(out), "--quiet",
            "--chunk-size", "10", *extra]
     return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
 
@@ -129,7 +129,7 @@ def test_ctrl_c_keeps_the_checkpoint_and_resume_continues(reference, tmp_path):
     assert r.returncode == 130 and "--resume" in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert not (out / "summary.json").exists()
     assert sorted(p.name for p in (out / ".incomplete-run" / "checkpoint").glob("chunk-*")) == ["chunk-000000.npz"]
-    r = subprocess.run([sys.executable, "-m", "bouncestick.cli", "run", str(scene), "--output", str(out),
+    r = subprocess.run([sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--output", str(out),
                         "--chunk-size", "10", "--resume"], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert "resuming: 1 of 3 chunks are checkpointed" in r.stderr

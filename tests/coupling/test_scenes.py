@@ -9,7 +9,7 @@ import meshio
 import numpy as np
 import pytest
 
-from bouncestick.cli import main
+from bouncestick_cli import main
 from coupling.outputs import read_impacts_h5
 from coupling.run import run_scene
 from coupling.scene import SceneError, load_scene

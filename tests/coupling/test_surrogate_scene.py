@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from bouncestick import ImpactModel
-from bouncestick.cli import main
 from bouncestick.surrogate import DEMSurrogate
+from bouncestick_cli import main
 from coupling.run import run_scene
 from coupling.scene import SceneError, load_scene
 
