@@ -40,7 +40,7 @@ from .forces import (
     thermophoresis_coeff,
 )
 from .integrate import etd, phi
-from .locate import locate_point, prefetch_row, walk
+from .locate import MAX_WALK, locate_point, prefetch_row, walk
 
 
 @intrinsic
@@ -78,13 +78,14 @@ PATCH_TYPES = {"wall": WALL, "inlet": INLET, "outlet": OUTLET, "symmetry": SYMME
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _advance(p, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rhop,
+def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rhop,
              ev_tri, ev_n, ev_pos, lost_why,
              F, tets, nbr, tetL, tet_cell, U, props, near_wall,
              btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
              lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
              temp, cpp, ttab):
-    # the particle's small vectors: views of two allocations (one each was ~7 % of the push in malloc/free)
+    # the particles' small vectors: views of two allocations per chunk (one each per particle was ~7 % of the push
+    # in malloc/free)
     wk = np.empty(84)
     GR = np.empty((2, 3, 3))
     lam = wk[0:4]
@@ -112,492 +113,542 @@ def _advance(p, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, r
     cw = wk[68:84]  # the CRW's local frame and statistics (disp == 2)
     G = GR[0]
     R = GR[1]
-    for q in range(3):
-        wf[q] = 0.0
-        b[q] = 0.0
-        zero3[q] = 0.0
-        slide_n[q] = 0.0
-        om[q] = 0.0
-        x[q] = pos[p, q]
-        v[q] = vel[p, q]
-        for m in range(3):
-            G[q, m] = 0.0
-    has_spin = spin.shape[0] > 0
-    if has_spin:
+    for qq in range(lo, hi):  # one call per chunk: the 48 array arguments are reference-counted per call
+        p = idx[qq]
         for q in range(3):
-            om[q] = spin[p, q]
-    drag, scheme, interp = ip[IP_DRAG], ip[IP_SCHEME], ip[IP_INTERP]
-    # switches and parameters read once (in the loop every read is a load: the kernel's stores may alias them)
-    saff, magnus, rot = ip[IP_SAFF] > 0, ip[IP_MAGNUS] > 0, ip[IP_ROT] > 0
-    grav, haswall = ip[IP_GRAV] > 0, ip[IP_HASWALL] > 0
-    maxsteps, maxbounce = ip[IP_MAXSTEPS], ip[IP_MAXBOUNCE]
-    rhocol, mucol = ip[IP_RHOCOL], ip[IP_MUCOL]
-    need_grad = (scheme > 0 or saff or magnus or rot) and interp == 0
-    courant, taulim, maxdt, tend, tol = fp[FP_COURANT], fp[FP_TAULIM], fp[FP_MAXDT], fp[FP_TEND], fp[FP_TOL]
-    rho0, mu0, gx, gy, gz = fp[FP_RHO], fp[FP_MU], fp[FP_GX], fp[FP_GY], fp[FP_GZ]
-    dtscale, mfp, kg, cpg, kp = fp[FP_DTSCALE], fp[FP_MFP], fp[FP_KG], fp[FP_CPG], fp[FP_KP]
-    d = diam[p]
-    r = 0.5 * d
-    rp = rhop[p]
-    cc = cunningham(d, mfp) if ip[IP_SLIP] > 0 else 1.0
-    # what does not change along the path when the gas properties are constant: the Stokes time and the
-    # buoyant gravity (the same expressions as in the step, evaluated once; bit for bit the same values)
-    tau_st = stokes_tau(rp, d, cc, mu0)
-    ag0 = ag1 = ag2 = 0.0
-    if grav:
-        bf = 1.0 - rho0 / rp
-        ag0, ag1, ag2 = gx * bf, gy * bf, gz * bf
-    use_pf = nbr.shape[0] == 0  # F is the packed record: neighbours in columns 24..27, prefetching pays
-    ns, nc, dtn = nstep[p], ncont[p], dtnext[p]  # counters in registers, written back at the end
-    t = time[p]
-    k = tet[p]
-    st = ACTIVE
-    taur = np.inf
-    tri = -1
-    profile = prof.shape[0] > 0
-    c0 = c1 = c2 = 0
-    # turbulent dispersion (IP_DISP 0 off, 1 DRW, 2 CRW): per-particle state u' (DRW) or eta (CRW), time left
-    # in the eddy (DRW), counter of the particle's random stream (tracking/dispersion)
-    disp = ip[IP_DISP]
-    du0 = du1 = du2 = tleft = tl_crw = 0.0
-    ecount = 0
-    new_e = False
-    tau_e = 0.0
-    tk = 0.0
-    rkey = np.uint64(0)
-    # particle temperature (IP_THERM 1): lumped heating towards the gas temperature of the table ttab
-    therm = ip[IP_THERM] > 0
-    Tp = temp[p] if therm else 0.0
-    Tg = 0.0
-    tauT = np.inf
-    thph = ip[IP_THPH] > 0  # thermophoresis (needs therm and point data: the gradient of T in the tet)
-    # Brownian motion (IP_BROWN 1, needs therm for T): k_B T/m, the step's random velocity increment
-    brown = ip[IP_BROWN] > 0
-    s2b = bv0 = bv1 = bv2 = 0.0
-    if disp > 0:
-        du0, du1, du2, tleft = dstate[p, 0], dstate[p, 1], dstate[p, 2], dstate[p, 3]
-        ecount = dcount[p]
-        rkey = stream_key(ip[IP_SEED], pid[p])
-    elif brown:
-        rkey = stream_key(ip[IP_SEED], pid[p])
-    while True:
-        if t >= tend:
-            st = TIMEUP
-            break
-        if ns >= maxsteps:
-            st = STEPLIMIT
-            break
-        # ---------------- interpolation
-        if profile:
-            c0 = _cycles()
-        rho = rho0
-        mu = mu0
-        if interp == 0:
-            # barycentric coordinates written out (helpers taking arrays cost reference counting here)
-            d0_, d1_, d2_ = x[0] - F[k, 0], x[1] - F[k, 1], x[2] - F[k, 2]
-            l1 = F[k, 3] * d0_ + F[k, 4] * d1_ + F[k, 5] * d2_
-            l2 = F[k, 6] * d0_ + F[k, 7] * d1_ + F[k, 8] * d2_
-            l3 = F[k, 9] * d0_ + F[k, 10] * d1_ + F[k, 11] * d2_
-            l0 = 1.0 - l1 - l2 - l3
-            lam[0] = l0
-            lam[1] = l1
-            lam[2] = l2
-            lam[3] = l3
-            if use_pf:
-                # the face the particle's velocity leaves the tet through first (least lambda_i / -dlambda_i,
-                # compared without dividing): fetch that neighbour's row while the step is computed
-                e1 = F[k, 3] * v[0] + F[k, 4] * v[1] + F[k, 5] * v[2]
-                e2 = F[k, 6] * v[0] + F[k, 7] * v[1] + F[k, 8] * v[2]
-                e3 = F[k, 9] * v[0] + F[k, 10] * v[1] + F[k, 11] * v[2]
-                e0 = -e1 - e2 - e3
-                fx, bl, be = -1, 0.0, 0.0
-                if e0 < 0.0:
-                    fx, bl, be = 0, l0, e0
-                if e1 < 0.0 and (fx < 0 or l1 * be > bl * e1):
-                    fx, bl, be = 1, l1, e1
-                if e2 < 0.0 and (fx < 0 or l2 * be > bl * e2):
-                    fx, bl, be = 2, l2, e2
-                if e3 < 0.0 and (fx < 0 or l3 * be > bl * e3):
-                    fx, bl, be = 3, l3, e3
-                if fx >= 0:
-                    nb = np.int64(F[k, 24 + fx])
-                    if nb >= 0:
-                        prefetch_row(F, nb, 0)
-                        prefetch_row(F, nb, 8)
-                        prefetch_row(F, nb, 16)
-                        prefetch_row(F, nb, 24)
+            wf[q] = 0.0
+            b[q] = 0.0
+            zero3[q] = 0.0
+            slide_n[q] = 0.0
+            om[q] = 0.0
+            x[q] = pos[p, q]
+            v[q] = vel[p, q]
+            for m in range(3):
+                G[q, m] = 0.0
+        has_spin = spin.shape[0] > 0
+        if has_spin:
             for q in range(3):
-                u[q] = (lam[0] * F[k, 12 + q] + lam[1] * F[k, 15 + q] + lam[2] * F[k, 18 + q]
-                        + lam[3] * F[k, 21 + q])
-            if rhocol >= 0:
-                c = rhocol
-                rho = (lam[0] * props[tets[k, 0], c] + lam[1] * props[tets[k, 1], c]
-                       + lam[2] * props[tets[k, 2], c] + lam[3] * props[tets[k, 3], c])
-            if mucol >= 0:
-                c = mucol
-                mu = (lam[0] * props[tets[k, 0], c] + lam[1] * props[tets[k, 1], c]
-                      + lam[2] * props[tets[k, 2], c] + lam[3] * props[tets[k, 3], c])
-            if need_grad:
+                om[q] = spin[p, q]
+        drag, scheme, interp = ip[IP_DRAG], ip[IP_SCHEME], ip[IP_INTERP]
+        # switches and parameters read once (in the loop every read is a load: the kernel's stores may alias them)
+        saff, magnus, rot = ip[IP_SAFF] > 0, ip[IP_MAGNUS] > 0, ip[IP_ROT] > 0
+        grav, haswall = ip[IP_GRAV] > 0, ip[IP_HASWALL] > 0
+        maxsteps, maxbounce = ip[IP_MAXSTEPS], ip[IP_MAXBOUNCE]
+        rhocol, mucol = ip[IP_RHOCOL], ip[IP_MUCOL]
+        need_grad = (scheme > 0 or saff or magnus or rot) and interp == 0
+        courant, taulim, maxdt, tend, tol = fp[FP_COURANT], fp[FP_TAULIM], fp[FP_MAXDT], fp[FP_TEND], fp[FP_TOL]
+        rho0, mu0, gx, gy, gz = fp[FP_RHO], fp[FP_MU], fp[FP_GX], fp[FP_GY], fp[FP_GZ]
+        dtscale, mfp, kg, cpg, kp = fp[FP_DTSCALE], fp[FP_MFP], fp[FP_KG], fp[FP_CPG], fp[FP_KP]
+        d = diam[p]
+        r = 0.5 * d
+        rp = rhop[p]
+        cc = cunningham(d, mfp) if ip[IP_SLIP] > 0 else 1.0
+        # what does not change along the path when the gas properties are constant: the Stokes time and the
+        # buoyant gravity (the same expressions as in the step, evaluated once; bit for bit the same values)
+        tau_st = stokes_tau(rp, d, cc, mu0)
+        ag0 = ag1 = ag2 = 0.0
+        if grav:
+            bf = 1.0 - rho0 / rp
+            ag0, ag1, ag2 = gx * bf, gy * bf, gz * bf
+        use_pf = nbr.shape[0] == 0  # F is the packed record: neighbours in columns 24..27, prefetching pays
+        ns, nc, dtn = nstep[p], ncont[p], dtnext[p]  # counters in registers, written back at the end
+        t = time[p]
+        k = tet[p]
+        st = ACTIVE
+        taur = np.inf
+        tri = -1
+        profile = prof.shape[0] > 0
+        c0 = c1 = c2 = 0
+        # turbulent dispersion (IP_DISP 0 off, 1 DRW, 2 CRW): per-particle state u' (DRW) or eta (CRW), time left
+        # in the eddy (DRW), counter of the particle's random stream (tracking/dispersion)
+        disp = ip[IP_DISP]
+        du0 = du1 = du2 = tleft = tl_crw = 0.0
+        ecount = 0
+        new_e = False
+        tau_e = 0.0
+        tk = 0.0
+        rkey = np.uint64(0)
+        # particle temperature (IP_THERM 1): lumped heating towards the gas temperature of the table ttab
+        therm = ip[IP_THERM] > 0
+        Tp = temp[p] if therm else 0.0
+        Tg = 0.0
+        tauT = np.inf
+        thph = ip[IP_THPH] > 0  # thermophoresis (needs therm and point data: the gradient of T in the tet)
+        # Brownian motion (IP_BROWN 1, needs therm for T): k_B T/m, the step's random velocity increment
+        brown = ip[IP_BROWN] > 0
+        s2b = bv0 = bv1 = bv2 = 0.0
+        if disp > 0:
+            du0, du1, du2, tleft = dstate[p, 0], dstate[p, 1], dstate[p, 2], dstate[p, 3]
+            ecount = dcount[p]
+            rkey = stream_key(ip[IP_SEED], pid[p])
+        elif brown:
+            rkey = stream_key(ip[IP_SEED], pid[p])
+        while True:
+            if t >= tend:
+                st = TIMEUP
+                break
+            if ns >= maxsteps:
+                st = STEPLIMIT
+                break
+            # ---------------- interpolation
+            if profile:
+                c0 = _cycles()
+            rho = rho0
+            mu = mu0
+            if interp == 0:
+                # barycentric coordinates written out (helpers taking arrays cost reference counting here)
+                d0_, d1_, d2_ = x[0] - F[k, 0], x[1] - F[k, 1], x[2] - F[k, 2]
+                l1 = F[k, 3] * d0_ + F[k, 4] * d1_ + F[k, 5] * d2_
+                l2 = F[k, 6] * d0_ + F[k, 7] * d1_ + F[k, 8] * d2_
+                l3 = F[k, 9] * d0_ + F[k, 10] * d1_ + F[k, 11] * d2_
+                l0 = 1.0 - l1 - l2 - l3
+                lam[0] = l0
+                lam[1] = l1
+                lam[2] = l2
+                lam[3] = l3
+                if use_pf:
+                    # the face the particle's velocity leaves the tet through first (least lambda_i / -dlambda_i,
+                    # compared without dividing): fetch that neighbour's row while the step is computed
+                    e1 = F[k, 3] * v[0] + F[k, 4] * v[1] + F[k, 5] * v[2]
+                    e2 = F[k, 6] * v[0] + F[k, 7] * v[1] + F[k, 8] * v[2]
+                    e3 = F[k, 9] * v[0] + F[k, 10] * v[1] + F[k, 11] * v[2]
+                    e0 = -e1 - e2 - e3
+                    fx, bl, be = -1, 0.0, 0.0
+                    if e0 < 0.0:
+                        fx, bl, be = 0, l0, e0
+                    if e1 < 0.0 and (fx < 0 or l1 * be > bl * e1):
+                        fx, bl, be = 1, l1, e1
+                    if e2 < 0.0 and (fx < 0 or l2 * be > bl * e2):
+                        fx, bl, be = 2, l2, e2
+                    if e3 < 0.0 and (fx < 0 or l3 * be > bl * e3):
+                        fx, bl, be = 3, l3, e3
+                    if fx >= 0:
+                        nb = np.int64(F[k, 24 + fx])
+                        if nb >= 0:
+                            prefetch_row(F, nb, 0)
+                            prefetch_row(F, nb, 8)
+                            prefetch_row(F, nb, 16)
+                            prefetch_row(F, nb, 24)
+                for q in range(3):
+                    u[q] = (lam[0] * F[k, 12 + q] + lam[1] * F[k, 15 + q] + lam[2] * F[k, 18 + q]
+                            + lam[3] * F[k, 21 + q])
+                if rhocol >= 0:
+                    c = rhocol
+                    rho = (lam[0] * props[tets[k, 0], c] + lam[1] * props[tets[k, 1], c]
+                           + lam[2] * props[tets[k, 2], c] + lam[3] * props[tets[k, 3], c])
+                if mucol >= 0:
+                    c = mucol
+                    mu = (lam[0] * props[tets[k, 0], c] + lam[1] * props[tets[k, 1], c]
+                          + lam[2] * props[tets[k, 2], c] + lam[3] * props[tets[k, 3], c])
+                if need_grad:
+                    for q in range(3):
+                        for m in range(3):
+                            g = 0.0
+                            for i in range(3):
+                                g += (F[k, 15 + 3 * i + q] - F[k, 12 + q]) * F[k, 3 + 3 * i + m]
+                            G[q, m] = g
+                    wf[0] = G[2, 1] - G[1, 2]
+                    wf[1] = G[0, 2] - G[2, 0]
+                    wf[2] = G[1, 0] - G[0, 1]
+            else:
+                c = tet_cell[k]
+                for q in range(3):
+                    u[q] = U[c, q]
+                if rhocol >= 0:
+                    rho = props[c, rhocol]
+                if mucol >= 0:
+                    mu = props[c, mucol]
+            if disp > 0:  # the fluid velocity seen is U + u'
+                if disp == 1:
+                    if tleft <= 0.0:  # a new eddy (Gosman & Ioannides 1983): u' ~ N(0, 2k/3), lifetime tau_e
+                        tk = _turb_at(turb, tets, tet_cell, k, lam, interp, 0)
+                        te = _turb_at(turb, tets, tet_cell, k, lam, interp, 1)
+                        du0, du1, du2, tau_e = new_eddy(tk, te, dtscale, ip[IP_DLIFE], rkey, ecount)
+                        ecount += 1
+                        new_e = True
+                    u[0] += du0
+                    u[1] += du1
+                    u[2] += du2
+                else:
+                    _crw_seen(turb, tets, tet_cell, k, lam, interp, F, u, mu / rho, dtscale, cw)
+                    if ecount == 0:  # first step: eta from its stationary distribution N(0, 1)
+                        du0, du1, du2 = normal(rkey, 0, 0), normal(rkey, 0, 1), normal(rkey, 0, 2)
+                        ecount = 1
+                    tl_crw = cw[15]
+                    # u' = sum_i sigma_i eta_i e_i (eta in the local frame e_s, e_n, e_z)
+                    e0, e1, e2 = cw[9] * du0, cw[10] * du1, cw[11] * du2
+                    for q in range(3):
+                        u[q] += e0 * cw[q] + e1 * cw[3 + q] + e2 * cw[6 + q]
+            # ---------------- forces
+            if profile:
+                c1 = _cycles()
+            s0, s1, s2 = u[0] - v[0], u[1] - v[1], u[2] - v[2]
+            slip = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
+            tau = drag_tau_st(drag, tau_st if mucol < 0 else stokes_tau(rp, d, cc, mu), d, rho, mu, slip)
+            if new_e:  # the interaction ends at the eddy's death or when the particle has crossed it
+                tleft = interaction_time(tau_e, tk, tau, slip)
+                new_e = False
+            if therm:  # frozen T_g and h over the step (point or cell values, as k in the dispersion table)
+                Tg = _turb_at(ttab, tets, tet_cell, k, lam, interp, 0)
+                tauT = heating_tau(d, rp, cpp[p], rho, mu, slip, kg, cpg)
+                if brown:
+                    s2b = thermal_variance(d, rp, Tg)
+            a[0] = 0.0
+            a[1] = 0.0
+            a[2] = 0.0
+            if grav:  # gravity with buoyancy
+                if rhocol >= 0:
+                    bf = 1.0 - rho / rp
+                    a[0] = gx * bf
+                    a[1] = gy * bf
+                    a[2] = gz * bf
+                else:
+                    a[0] = ag0
+                    a[1] = ag1
+                    a[2] = ag2
+            if thph:  # Talbot et al. (1980): a = -c grad T, constant over the step like gravity
+                cth = thermophoresis_coeff(d, rp, rho, mu, mfp, kg, kp, Tg)
+                g0, g1, g2 = _tet_grad(ttab, tets, F, k, 0)
+                a[0] -= cth * g0
+                a[1] -= cth * g1
+                a[2] -= cth * g2
+            if saff:
+                wn = math.sqrt(wf[0] ** 2 + wf[1] ** 2 + wf[2] ** 2)
+                cl = saffman_mei_cl(d, rho, mu, slip, wn) * rho / rp
+                a[0] += cl * (s1 * wf[2] - s2 * wf[1])
+                a[1] += cl * (s2 * wf[0] - s0 * wf[2])
+                a[2] += cl * (s0 * wf[1] - s1 * wf[0])
+            if has_spin:
+                o0, o1, o2 = om[0] - 0.5 * wf[0], om[1] - 0.5 * wf[1], om[2] - 0.5 * wf[2]
+                wrel = math.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
+                if magnus:
+                    km = magnus_coeff(d, rho, mu, slip, wrel) / rp
+                    a[0] += km * (s1 * o2 - s2 * o1)
+                    a[1] += km * (s2 * o0 - s0 * o2)
+                    a[2] += km * (s0 * o1 - s1 * o0)
+                taur = rotation_tau(d, rp, rho, mu, wrel) if rot else np.inf
+            # ---------------- time step
+            L = F[k, 28]
+            spd2 = max(v[0] ** 2 + v[1] ** 2 + v[2] ** 2, u[0] ** 2 + u[1] ** 2 + u[2] ** 2)
+            dt = tend - t
+            if spd2 > 0.0 and dt * dt * spd2 > (courant * L) ** 2:
+                dt = courant * L / math.sqrt(spd2)
+            amag2 = a[0] ** 2 + a[1] ** 2 + a[2] ** 2
+            if amag2 > 0.0 and dt ** 4 * amag2 > (2.0 * courant * L) ** 2:
+                dt = math.sqrt(2.0 * courant * L / math.sqrt(amag2))
+            if need_grad:  # flow time scale: at most `courant` of 1/|grad u| per step (stagnation points)
+                gn = 0.0
                 for q in range(3):
                     for m in range(3):
-                        g = 0.0
-                        for i in range(3):
-                            g += (F[k, 15 + 3 * i + q] - F[k, 12 + q]) * F[k, 3 + 3 * i + m]
-                        G[q, m] = g
-                wf[0] = G[2, 1] - G[1, 2]
-                wf[1] = G[0, 2] - G[2, 0]
-                wf[2] = G[1, 0] - G[0, 1]
-        else:
-            c = tet_cell[k]
-            for q in range(3):
-                u[q] = U[c, q]
-            if rhocol >= 0:
-                rho = props[c, rhocol]
-            if mucol >= 0:
-                mu = props[c, mucol]
-        if disp > 0:  # the fluid velocity seen is U + u'
-            if disp == 1:
-                if tleft <= 0.0:  # a new eddy (Gosman & Ioannides 1983): u' ~ N(0, 2k/3), lifetime tau_e
-                    tk = _turb_at(turb, tets, tet_cell, k, lam, interp, 0)
-                    te = _turb_at(turb, tets, tet_cell, k, lam, interp, 1)
-                    du0, du1, du2, tau_e = new_eddy(tk, te, dtscale, ip[IP_DLIFE], rkey, ecount)
-                    ecount += 1
-                    new_e = True
-                u[0] += du0
-                u[1] += du1
-                u[2] += du2
-            else:
-                _crw_seen(turb, tets, tet_cell, k, lam, interp, F, u, mu / rho, dtscale, cw)
-                if ecount == 0:  # first step: eta from its stationary distribution N(0, 1)
-                    du0, du1, du2 = normal(rkey, 0, 0), normal(rkey, 0, 1), normal(rkey, 0, 2)
-                    ecount = 1
-                tl_crw = cw[15]
-                # u' = sum_i sigma_i eta_i e_i (eta in the local frame e_s, e_n, e_z)
-                e0, e1, e2 = cw[9] * du0, cw[10] * du1, cw[11] * du2
-                for q in range(3):
-                    u[q] += e0 * cw[q] + e1 * cw[3 + q] + e2 * cw[6 + q]
-        # ---------------- forces
-        if profile:
-            c1 = _cycles()
-        s0, s1, s2 = u[0] - v[0], u[1] - v[1], u[2] - v[2]
-        slip = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
-        tau = drag_tau_st(drag, tau_st if mucol < 0 else stokes_tau(rp, d, cc, mu), d, rho, mu, slip)
-        if new_e:  # the interaction ends at the eddy's death or when the particle has crossed it
-            tleft = interaction_time(tau_e, tk, tau, slip)
-            new_e = False
-        if therm:  # frozen T_g and h over the step (point or cell values, as k in the dispersion table)
-            Tg = _turb_at(ttab, tets, tet_cell, k, lam, interp, 0)
-            tauT = heating_tau(d, rp, cpp[p], rho, mu, slip, kg, cpg)
-            if brown:
-                s2b = thermal_variance(d, rp, Tg)
-        a[0] = 0.0
-        a[1] = 0.0
-        a[2] = 0.0
-        if grav:  # gravity with buoyancy
-            if rhocol >= 0:
-                bf = 1.0 - rho / rp
-                a[0] = gx * bf
-                a[1] = gy * bf
-                a[2] = gz * bf
-            else:
-                a[0] = ag0
-                a[1] = ag1
-                a[2] = ag2
-        if thph:  # Talbot et al. (1980): a = -c grad T, constant over the step like gravity
-            cth = thermophoresis_coeff(d, rp, rho, mu, mfp, kg, kp, Tg)
-            g0, g1, g2 = _tet_grad(ttab, tets, F, k, 0)
-            a[0] -= cth * g0
-            a[1] -= cth * g1
-            a[2] -= cth * g2
-        if saff:
-            wn = math.sqrt(wf[0] ** 2 + wf[1] ** 2 + wf[2] ** 2)
-            cl = saffman_mei_cl(d, rho, mu, slip, wn) * rho / rp
-            a[0] += cl * (s1 * wf[2] - s2 * wf[1])
-            a[1] += cl * (s2 * wf[0] - s0 * wf[2])
-            a[2] += cl * (s0 * wf[1] - s1 * wf[0])
-        if has_spin:
-            o0, o1, o2 = om[0] - 0.5 * wf[0], om[1] - 0.5 * wf[1], om[2] - 0.5 * wf[2]
-            wrel = math.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
-            if magnus:
-                km = magnus_coeff(d, rho, mu, slip, wrel) / rp
-                a[0] += km * (s1 * o2 - s2 * o1)
-                a[1] += km * (s2 * o0 - s0 * o2)
-                a[2] += km * (s0 * o1 - s1 * o0)
-            taur = rotation_tau(d, rp, rho, mu, wrel) if rot else np.inf
-        # ---------------- time step
-        L = F[k, 28]
-        spd2 = max(v[0] ** 2 + v[1] ** 2 + v[2] ** 2, u[0] ** 2 + u[1] ** 2 + u[2] ** 2)
-        dt = tend - t
-        if spd2 > 0.0 and dt * dt * spd2 > (courant * L) ** 2:
-            dt = courant * L / math.sqrt(spd2)
-        amag2 = a[0] ** 2 + a[1] ** 2 + a[2] ** 2
-        if amag2 > 0.0 and dt ** 4 * amag2 > (2.0 * courant * L) ** 2:
-            dt = math.sqrt(2.0 * courant * L / math.sqrt(amag2))
-        if need_grad:  # flow time scale: at most `courant` of 1/|grad u| per step (stagnation points)
-            gn = 0.0
-            for q in range(3):
-                for m in range(3):
-                    gn += G[q, m] * G[q, m]
-            if dt * dt * gn > courant * courant:
-                dt = courant / math.sqrt(gn)
-        if tau < np.inf:
-            dt = min(dt, taulim * tau)
-        dt = min(dt, maxdt)
-        if brown:  # the rms random displacement of the step within courant of the cell (tracking/brownian.py)
-            dt = min(dt, step_limit(s2b, tau, courant * L))
-        if disp > 0:  # end the step at the eddy's end (DRW); resolve the Lagrangian time (CRW)
-            if disp == 1:
-                if tleft > 0.0:
-                    dt = min(dt, tleft)
-            elif tl_crw > 0.0:
-                dt = min(dt, courant * tl_crw)
-        if scheme == 2 and dtn > 0.0:
-            dt = min(dt, dtn)
-        if dt == np.inf:  # at rest, no force, no end time: nothing will ever change
-            st = STEPLIMIT
-            break
-        # ---------------- integration
-        for _ in range(60):
-            e = phi(dt, tau)
-            # scheme 0: u frozen (b = 0); schemes 1, 2: u(t) = u0 + b t with b = grad(u) . D1 / dt
-            if tau == np.inf:
-                for q in range(3):
-                    vq = v[q] + a[q] * dt
-                    Dq = v[q] * dt + 0.5 * a[q] * dt * dt
-                    D1[q] = Dq
-                    v1[q] = vq
-                    D[q] = Dq
-                    vend[q] = vq
-            else:
-                for q in range(3):
-                    w = u[q] + a[q] * tau
-                    c = v[q] - w
-                    v1[q] = w + c * (1.0 - e)
-                    D1[q] = w * dt + c * tau * e
-                if scheme == 0:
+                        gn += G[q, m] * G[q, m]
+                if dt * dt * gn > courant * courant:
+                    dt = courant / math.sqrt(gn)
+            if tau < np.inf:
+                dt = min(dt, taulim * tau)
+            dt = min(dt, maxdt)
+            if brown:  # the rms random displacement of the step within courant of the cell (tracking/brownian.py)
+                dt = min(dt, step_limit(s2b, tau, courant * L))
+            if disp > 0:  # end the step at the eddy's end (DRW); resolve the Lagrangian time (CRW)
+                if disp == 1:
+                    if tleft > 0.0:
+                        dt = min(dt, tleft)
+                elif tl_crw > 0.0:
+                    dt = min(dt, courant * tl_crw)
+            if scheme == 2 and dtn > 0.0:
+                dt = min(dt, dtn)
+            if dt == np.inf:  # at rest, no force, no end time: nothing will ever change
+                st = STEPLIMIT
+                break
+            # ---------------- integration
+            for _ in range(60):
+                e = phi(dt, tau)
+                # scheme 0: u frozen (b = 0); schemes 1, 2: u(t) = u0 + b t with b = grad(u) . D1 / dt
+                if tau == np.inf:
                     for q in range(3):
-                        D[q] = D1[q]
-                        vend[q] = v1[q]
+                        vq = v[q] + a[q] * dt
+                        Dq = v[q] * dt + 0.5 * a[q] * dt * dt
+                        D1[q] = Dq
+                        v1[q] = vq
+                        D[q] = Dq
+                        vend[q] = vq
                 else:
                     for q in range(3):
-                        b[q] = (G[q, 0] * D1[0] + G[q, 1] * D1[1] + G[q, 2] * D1[2]) / dt
-                    for q in range(3):
-                        w = u[q] + a[q] * tau - b[q] * tau
+                        w = u[q] + a[q] * tau
                         c = v[q] - w
-                        vend[q] = w + b[q] * dt + c * (1.0 - e)
-                        D[q] = w * dt + 0.5 * b[q] * dt * dt + c * tau * e
-            if scheme == 2:
-                err = math.sqrt((D[0] - D1[0]) ** 2 + (D[1] - D1[1]) ** 2 + (D[2] - D1[2]) ** 2)
-                # relative to the step's own displacement (a cell-size scale fails near stagnation points)
-                tl = tol * max(math.sqrt(D1[0] ** 2 + D1[1] ** 2 + D1[2] ** 2), 1e-9 * L)
-                if err > tl:
-                    dt *= max(0.1, 0.9 * math.sqrt(tl / err))
-                    continue
-                dtn = dt * (5.0 if err <= 0.0 else min(5.0, 0.9 * math.sqrt(tl / err)))
-            break
-        if brown:  # Li & Ahmadi (1992) noise: the exact Ornstein-Uhlenbeck increment over dt (tracking/brownian.py)
-            bkey = step_key(rkey, t)
-            av, cxv, ax = ou_coefficients(dt, tau, s2b)
-            bc = nc  # a step restarted at the same time after a contact draws other numbers
-            bv0, bv1, bv2 = av * normal(bkey, bc, 0), av * normal(bkey, bc, 1), av * normal(bkey, bc, 2)
-            D[0] += cxv * bv0 + ax * normal(bkey, bc, 3)
-            D[1] += cxv * bv1 + ax * normal(bkey, bc, 4)
-            D[2] += cxv * bv2 + ax * normal(bkey, bc, 5)
-            vend[0] += bv0
-            vend[1] += bv1
-            vend[2] += bv2
-        if not (math.isfinite(D[0] + D[1] + D[2] + vend[0] + vend[1] + vend[2]) and dt > 0.0):
-            st = LOST
-            lost_why[p] = LOST_NONFINITE
-            break
-        # ---------------- move: legs between symmetry reflections / slides
-        if profile:
-            c2 = _cycles()
-        s_tot = 0.0
-        refl = has_spin  # R (the product of the reflections) is only built when it is needed
-        if refl:
-            _identity(R)
-        refl_sign = 1.0
-        xs[0], xs[1], xs[2] = x[0], x[1], x[2]
-        Dl[0], Dl[1], Dl[2] = D[0], D[1], D[2]
-        kl = k
-        event = 0
-        f = 1.0
-        ctri = -1
-        slid = False
-        nleg = 0
-        have_lam = interp == 0
-        while True:
-            nleg += 1
-            if nleg > 1000:  # trapped in a corner by reflections/slides: end the step where it is
-                x[0], x[1], x[2] = xs[0], xs[1], xs[2]
-                k = kl
+                        v1[q] = w + c * (1.0 - e)
+                        D1[q] = w * dt + c * tau * e
+                    if scheme == 0:
+                        for q in range(3):
+                            D[q] = D1[q]
+                            vend[q] = v1[q]
+                    else:
+                        for q in range(3):
+                            b[q] = (G[q, 0] * D1[0] + G[q, 1] * D1[1] + G[q, 2] * D1[2]) / dt
+                        for q in range(3):
+                            w = u[q] + a[q] * tau - b[q] * tau
+                            c = v[q] - w
+                            vend[q] = w + b[q] * dt + c * (1.0 - e)
+                            D[q] = w * dt + 0.5 * b[q] * dt * dt + c * tau * e
+                if scheme == 2:
+                    err = math.sqrt((D[0] - D1[0]) ** 2 + (D[1] - D1[1]) ** 2 + (D[2] - D1[2]) ** 2)
+                    # relative to the step's own displacement (a cell-size scale fails near stagnation points)
+                    tl = tol * max(math.sqrt(D1[0] ** 2 + D1[1] ** 2 + D1[2] ** 2), 1e-9 * L)
+                    if err > tl:
+                        dt *= max(0.1, 0.9 * math.sqrt(tl / err))
+                        continue
+                    dtn = dt * (5.0 if err <= 0.0 else min(5.0, 0.9 * math.sqrt(tl / err)))
                 break
-            stay = False
-            if have_lam:  # fast path, written out: the end of the displacement is still in this tet
-                e1 = F[kl, 3] * Dl[0] + F[kl, 4] * Dl[1] + F[kl, 5] * Dl[2]
-                e2 = F[kl, 6] * Dl[0] + F[kl, 7] * Dl[1] + F[kl, 8] * Dl[2]
-                e3 = F[kl, 9] * Dl[0] + F[kl, 10] * Dl[1] + F[kl, 11] * Dl[2]
-                stay = (lam[0] - e1 - e2 - e3 >= 0.0 and lam[1] + e1 >= 0.0 and lam[2] + e2 >= 0.0
-                        and lam[3] + e3 >= 0.0)
-            if stay:
-                k2, s, bt, near = kl, 1.0, -1, near_wall[kl]
-            else:
-                k2, s, bt, near = walk(F, nbr, near_wall, kl, xs, Dl, 1.0, lam, dl, have_lam)
-            have_lam = False
-            if bt == -2:
-                for q in range(3):
-                    tmp3[q] = xs[q] + Dl[q]
-                k3 = locate_point(tmp3, F, lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, 1e-9)
-                if k3 < 0:
-                    event = 3
-                    lost_why[p] = LOST_WALK
+            if brown:  # Li & Ahmadi (1992) noise: the exact Ornstein-Uhlenbeck increment over dt (tracking/brownian.py)
+                bkey = step_key(rkey, t)
+                av, cxv, ax = ou_coefficients(dt, tau, s2b)
+                bc = nc  # a step restarted at the same time after a contact draws other numbers
+                bv0, bv1, bv2 = av * normal(bkey, bc, 0), av * normal(bkey, bc, 1), av * normal(bkey, bc, 2)
+                D[0] += cxv * bv0 + ax * normal(bkey, bc, 3)
+                D[1] += cxv * bv1 + ax * normal(bkey, bc, 4)
+                D[2] += cxv * bv2 + ax * normal(bkey, bc, 5)
+                vend[0] += bv0
+                vend[1] += bv1
+                vend[2] += bv2
+            if not (math.isfinite(D[0] + D[1] + D[2] + vend[0] + vend[1] + vend[2]) and dt > 0.0):
+                st = LOST
+                lost_why[p] = LOST_NONFINITE
+                break
+            # ---------------- move: legs between symmetry reflections / slides
+            if profile:
+                c2 = _cycles()
+            s_tot = 0.0
+            refl = has_spin  # R (the product of the reflections) is only built when it is needed
+            if refl:
+                _identity(R)
+            refl_sign = 1.0
+            xs[0], xs[1], xs[2] = x[0], x[1], x[2]
+            Dl[0], Dl[1], Dl[2] = D[0], D[1], D[2]
+            kl = k
+            event = 0
+            f = 1.0
+            ctri = -1
+            slid = False
+            nleg = 0
+            have_lam = interp == 0
+            while True:
+                nleg += 1
+                if nleg > 1000:  # trapped in a corner by reflections/slides: end the step where it is
+                    x[0], x[1], x[2] = xs[0], xs[1], xs[2]
+                    k = kl
                     break
-                k2, s, bt, near = k3, 1.0, -1, True
-            sc = np.inf
-            if haswall and near:
-                sc, tri = sweep(xs, Dl, r, s, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start,
-                                wg_items, nrm, tmpn)
-            if sc <= s:
-                kc, _, _, _ = walk(F, nbr, near_wall, kl, xs, Dl, sc, lam, dl)
-                if nc >= maxbounce:
-                    # slide: keep only the tangential part of the rest of the displacement
-                    rn = 0.0
+                stay = False
+                if have_lam:  # fast path, written out: the end of the displacement is still in this tet
+                    e1 = F[kl, 3] * Dl[0] + F[kl, 4] * Dl[1] + F[kl, 5] * Dl[2]
+                    e2 = F[kl, 6] * Dl[0] + F[kl, 7] * Dl[1] + F[kl, 8] * Dl[2]
+                    e3 = F[kl, 9] * Dl[0] + F[kl, 10] * Dl[1] + F[kl, 11] * Dl[2]
+                    stay = (lam[0] - e1 - e2 - e3 >= 0.0 and lam[1] + e1 >= 0.0 and lam[2] + e2 >= 0.0
+                            and lam[3] + e3 >= 0.0)
+                if stay:
+                    k2, s, bt, near = kl, 1.0, -1, near_wall[kl]
+                else:
+                    # locate.walk(F, nbr, near_wall, kl, xs, Dl, 1.0, lam, dl, have_lam) written out, the same
+                    # arithmetic: a call reference-counts its seven arrays (atomic operations, and the counters of
+                    # F and near_wall are shared by the threads; ~8 % of the push as a call)
+                    k2, s, bt, near = kl, 0.0, -2, near_wall[kl]
+                    p0, p1, p2 = xs[0], xs[1], xs[2]
+                    w0, w1, w2 = Dl[0], Dl[1], Dl[2]
+                    if have_lam:
+                        a0, a1, a2, a3 = lam[0], lam[1], lam[2], lam[3]
+                    for it in range(MAX_WALK):
+                        if it > 0 or not have_lam:
+                            q0, q1, q2 = p0 - F[k2, 0], p1 - F[k2, 1], p2 - F[k2, 2]
+                            a1 = F[k2, 3] * q0 + F[k2, 4] * q1 + F[k2, 5] * q2
+                            a2 = F[k2, 6] * q0 + F[k2, 7] * q1 + F[k2, 8] * q2
+                            a3 = F[k2, 9] * q0 + F[k2, 10] * q1 + F[k2, 11] * q2
+                            a0 = 1.0 - a1 - a2 - a3
+                        b1 = F[k2, 3] * w0 + F[k2, 4] * w1 + F[k2, 5] * w2
+                        b2 = F[k2, 6] * w0 + F[k2, 7] * w1 + F[k2, 8] * w2
+                        b3 = F[k2, 9] * w0 + F[k2, 10] * w1 + F[k2, 11] * w2
+                        b0 = -b1 - b2 - b3
+                        sexit = np.inf
+                        fexit = -1
+                        if b0 < 0.0:
+                            sexit = -a0 / b0
+                            fexit = 0
+                        if b1 < 0.0 and -a1 / b1 < sexit:
+                            sexit = -a1 / b1
+                            fexit = 1
+                        if b2 < 0.0 and -a2 / b2 < sexit:
+                            sexit = -a2 / b2
+                            fexit = 2
+                        if b3 < 0.0 and -a3 / b3 < sexit:
+                            sexit = -a3 / b3
+                            fexit = 3
+                        if sexit >= 1.0:
+                            lam[0], lam[1], lam[2], lam[3] = a0, a1, a2, a3
+                            dl[0], dl[1], dl[2], dl[3] = b0, b1, b2, b3
+                            s, bt = 1.0, -1
+                            break
+                        if sexit > s:
+                            s = sexit
+                        nb = np.int64(F[k2, 24 + fexit]) if use_pf else nbr[k2, fexit]
+                        if nb < 0:
+                            bt = -1 - nb
+                            break
+                        k2 = nb
+                        if use_pf:
+                            prefetch_row(F, k2, 16)
+                            prefetch_row(F, k2, 24)
+                        near = near or near_wall[k2]
+                have_lam = False
+                if bt == -2:
+                    for q in range(3):
+                        tmp3[q] = xs[q] + Dl[q]
+                    k3 = locate_point(tmp3, F, lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, 1e-9)
+                    if k3 < 0:
+                        event = 3
+                        lost_why[p] = LOST_WALK
+                        break
+                    k2, s, bt, near = k3, 1.0, -1, True
+                sc = np.inf
+                if haswall and near:
+                    sc, tri = sweep(xs, Dl, r, s, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start,
+                                    wg_items, nrm, tmpn)
+                if sc <= s:
+                    kc, _, _, _ = walk(F, nbr, near_wall, kl, xs, Dl, sc, lam, dl)
+                    if nc >= maxbounce:
+                        # slide: keep only the tangential part of the rest of the displacement
+                        rn = 0.0
+                        for q in range(3):
+                            xs[q] = xs[q] + sc * Dl[q]
+                            Dl[q] = (1.0 - sc) * Dl[q]
+                            rn += Dl[q] * nrm[q]
+                        if rn < 0.0:
+                            for q in range(3):
+                                Dl[q] -= rn * nrm[q]
+                        s_tot = s_tot + sc * (1.0 - s_tot)
+                        kl = _nudge(F, nbr, near_wall, kc, xs, nrm, r, tetL[kc], lam, dl, tmp3)
+                        slide_n[0], slide_n[1], slide_n[2] = nrm[0], nrm[1], nrm[2]
+                        slid = True
+                        continue
+                    f = s_tot + sc * (1.0 - s_tot)
                     for q in range(3):
                         xs[q] = xs[q] + sc * Dl[q]
-                        Dl[q] = (1.0 - sc) * Dl[q]
-                        rn += Dl[q] * nrm[q]
-                    if rn < 0.0:
-                        for q in range(3):
-                            Dl[q] -= rn * nrm[q]
-                    s_tot = s_tot + sc * (1.0 - s_tot)
-                    kl = _nudge(F, nbr, near_wall, kc, xs, nrm, r, tetL[kc], lam, dl, tmp3)
-                    slide_n[0], slide_n[1], slide_n[2] = nrm[0], nrm[1], nrm[2]
-                    slid = True
-                    continue
-                f = s_tot + sc * (1.0 - s_tot)
-                for q in range(3):
-                    xs[q] = xs[q] + sc * Dl[q]
-                k = kc
-                ctri = tri
-                event = 1
-                break
-            if bt >= 0:
-                kind = btype[bt]
-                for q in range(3):
-                    xs[q] = xs[q] + s * Dl[q]
-                if kind == SYMMETRY:
-                    n0, n1, n2 = TN[bt, 0], TN[bt, 1], TN[bt, 2]
-                    rn = 0.0
-                    for q in range(3):
-                        Dl[q] = (1.0 - s) * Dl[q]
-                        rn += Dl[q] * TN[bt, q]
-                    for q in range(3):
-                        Dl[q] -= 2.0 * rn * TN[bt, q]
-                    # R <- (I - 2 n n^T) R
-                    if not refl:
-                        _identity(R)
-                        refl = True
-                    for m in range(3):
-                        cn = n0 * R[0, m] + n1 * R[1, m] + n2 * R[2, m]
-                        R[0, m] -= 2.0 * n0 * cn
-                        R[1, m] -= 2.0 * n1 * cn
-                        R[2, m] -= 2.0 * n2 * cn
-                    refl_sign = -refl_sign
-                    s_tot = s_tot + s * (1.0 - s_tot)
-                    kl = k2
-                    continue
-                f = s_tot + s * (1.0 - s_tot)
-                k = k2
-                ctri = bt
-                if kind == WALL:  # centre reached a wall face: contact (tiny particles / round-off)
-                    nrm[0], nrm[1], nrm[2] = TN[bt, 0], TN[bt, 1], TN[bt, 2]
+                    k = kc
+                    ctri = tri
                     event = 1
-                else:
-                    event = 2
-                break
-            # end of the displacement
-            for q in range(3):
-                x[q] = xs[q] + Dl[q]
-            k = k2
-            break
-        # ---------------- finish the step or stop at an event
-        if profile:
-            prof[p, 0] += c1 - c0
-            prof[p, 1] += c2 - c1
-            prof[p, 2] += _cycles() - c2
-        if event == 3:
-            st = LOST
-            break
-        if event == 0:
-            if refl:
-                _rotate(R, vend, v)
-            else:
-                v[0], v[1], v[2] = vend[0], vend[1], vend[2]
-            if slid:
-                vn_ = v[0] * slide_n[0] + v[1] * slide_n[1] + v[2] * slide_n[2]
-                if vn_ < 0.0:
+                    break
+                if bt >= 0:
+                    kind = btype[bt]
                     for q in range(3):
-                        v[q] -= vn_ * slide_n[q]
+                        xs[q] = xs[q] + s * Dl[q]
+                    if kind == SYMMETRY:
+                        n0, n1, n2 = TN[bt, 0], TN[bt, 1], TN[bt, 2]
+                        rn = 0.0
+                        for q in range(3):
+                            Dl[q] = (1.0 - s) * Dl[q]
+                            rn += Dl[q] * TN[bt, q]
+                        for q in range(3):
+                            Dl[q] -= 2.0 * rn * TN[bt, q]
+                        # R <- (I - 2 n n^T) R
+                        if not refl:
+                            _identity(R)
+                            refl = True
+                        for m in range(3):
+                            cn = n0 * R[0, m] + n1 * R[1, m] + n2 * R[2, m]
+                            R[0, m] -= 2.0 * n0 * cn
+                            R[1, m] -= 2.0 * n1 * cn
+                            R[2, m] -= 2.0 * n2 * cn
+                        refl_sign = -refl_sign
+                        s_tot = s_tot + s * (1.0 - s_tot)
+                        kl = k2
+                        continue
+                    f = s_tot + s * (1.0 - s_tot)
+                    k = k2
+                    ctri = bt
+                    if kind == WALL:  # centre reached a wall face: contact (tiny particles / round-off)
+                        nrm[0], nrm[1], nrm[2] = TN[bt, 0], TN[bt, 1], TN[bt, 2]
+                        event = 1
+                    else:
+                        event = 2
+                    break
+                # end of the displacement
+                for q in range(3):
+                    x[q] = xs[q] + Dl[q]
+                k = k2
+                break
+            # ---------------- finish the step or stop at an event
+            if profile:
+                prof[p, 0] += c1 - c0
+                prof[p, 1] += c2 - c1
+                prof[p, 2] += _cycles() - c2
+            if event == 3:
+                st = LOST
+                break
+            if event == 0:
+                if refl:
+                    _rotate(R, vend, v)
+                else:
+                    v[0], v[1], v[2] = vend[0], vend[1], vend[2]
+                if slid:
+                    vn_ = v[0] * slide_n[0] + v[1] * slide_n[1] + v[2] * slide_n[2]
+                    if vn_ < 0.0:
+                        for q in range(3):
+                            v[q] -= vn_ * slide_n[q]
+                if has_spin:
+                    _spin_update(om, wf, dt, taur, R, refl_sign, tmp3)
+                if therm or disp > 0:
+                    Tp, tleft, du0, du1, du2, ecount = _scalar_states(dt, therm, Tp, Tg, tauT, disp, tleft, tl_crw, du0,
+                                                                      du1, du2, cw, rkey, ecount)
+                t += dt
+                ns += 1
+                if not slid:  # a step clear of the wall: the next contact calls the wall model again
+                    nc = 0
+                continue
+            # contact or escape at fraction f of the step
+            tc = f * dt
+            if scheme == 0:
+                etd(v, u, zero3, a, tau, dt, tc, Dt, vc)
+            else:
+                etd(v, u, b, a, tau, dt, tc, Dt, vc)
+            if brown:  # the step's random velocity increment (the contact point is on its straight displacement)
+                vc[0] += bv0
+                vc[1] += bv1
+                vc[2] += bv2
+            if not refl:
+                _identity(R)
+            _rotate(R, vc, v)
             if has_spin:
-                _spin_update(om, wf, dt, taur, R, refl_sign, tmp3)
+                _spin_update(om, wf, tc, taur, R, refl_sign, tmp3)
             if therm or disp > 0:
-                Tp, tleft, du0, du1, du2, ecount = _scalar_states(dt, therm, Tp, Tg, tauT, disp, tleft, tl_crw, du0,
+                Tp, tleft, du0, du1, du2, ecount = _scalar_states(tc, therm, Tp, Tg, tauT, disp, tleft, tl_crw, du0,
                                                                   du1, du2, cw, rkey, ecount)
-            t += dt
-            ns += 1
-            if not slid:  # a step clear of the wall: the next contact calls the wall model again
-                nc = 0
-            continue
-        # contact or escape at fraction f of the step
-        tc = f * dt
-        if scheme == 0:
-            etd(v, u, zero3, a, tau, dt, tc, Dt, vc)
-        else:
-            etd(v, u, b, a, tau, dt, tc, Dt, vc)
-        if brown:  # the step's random velocity increment (the contact point is on its straight displacement)
-            vc[0] += bv0
-            vc[1] += bv1
-            vc[2] += bv2
-        if not refl:
-            _identity(R)
-        _rotate(R, vc, v)
-        if has_spin:
-            _spin_update(om, wf, tc, taur, R, refl_sign, tmp3)
-        if therm or disp > 0:
-            Tp, tleft, du0, du1, du2, ecount = _scalar_states(tc, therm, Tp, Tg, tauT, disp, tleft, tl_crw, du0, du1,
-                                                              du2, cw, rkey, ecount)
-        t += tc
-        ev_tri[p] = ctri
-        for q in range(3):
-            ev_pos[p, q] = xs[q]
-            x[q] = xs[q]
-        if event == 2:
-            st = ESCAPED
+            t += tc
+            ev_tri[p] = ctri
+            for q in range(3):
+                ev_pos[p, q] = xs[q]
+                x[q] = xs[q]
+            if event == 2:
+                st = ESCAPED
+                break
+            for q in range(3):
+                ev_n[p, q] = nrm[q]
+            nc += 1
+            k = _nudge(F, nbr, near_wall, k, x, nrm, r, tetL[k], lam, dl, tmp3)
+            st = CONTACT
             break
+        nstep[p] = ns
+        ncont[p] = nc
+        dtnext[p] = dtn
         for q in range(3):
-            ev_n[p, q] = nrm[q]
-        nc += 1
-        k = _nudge(F, nbr, near_wall, k, x, nrm, r, tetL[k], lam, dl, tmp3)
-        st = CONTACT
-        break
-    nstep[p] = ns
-    ncont[p] = nc
-    dtnext[p] = dtn
-    for q in range(3):
-        pos[p, q] = x[q]
-        vel[p, q] = v[q]
-    if has_spin:
-        for q in range(3):
-            spin[p, q] = om[q]
-    if therm:
-        temp[p] = Tp
-    if disp > 0:
-        dstate[p, 0], dstate[p, 1], dstate[p, 2], dstate[p, 3] = du0, du1, du2, tleft
-        dcount[p] = ecount
-    time[p] = t
-    tet[p] = k
-    status[p] = st
+            pos[p, q] = x[q]
+            vel[p, q] = v[q]
+        if has_spin:
+            for q in range(3):
+                spin[p, q] = om[q]
+        if therm:
+            temp[p] = Tp
+        if disp > 0:
+            dstate[p, 0], dstate[p, 1], dstate[p, 2], dstate[p, 3] = du0, du1, du2, tleft
+            dcount[p] = ecount
+        time[p] = t
+        tet[p] = k
+        status[p] = st
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -644,9 +695,13 @@ def push(idx, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rho
          btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
          lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
          temp, cpp, ttab):
-    for q in numba.prange(idx.shape[0]):
-        _advance(idx[q], pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rhop,
-                 ev_tri, ev_n, ev_pos, lost_why,
+    # chunks of particles, not one call per particle: a call reference-counts its 48 arrays (atomic operations
+    # on counters both threads share; ~10 % of the push when it was called per particle)
+    n = idx.shape[0]
+    nch = min(n, 4 * numba.get_num_threads())
+    for c in numba.prange(nch):
+        _advance(idx, c * n // nch, (c + 1) * n // nch, pos, vel, spin, tet, time, nstep, status, ncont, dtnext,
+                 diam, rhop, ev_tri, ev_n, ev_pos, lost_why,
                  F, tets, nbr, tetL, tet_cell, U, props, near_wall,
                  btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
                  lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
