@@ -696,9 +696,10 @@ def push(idx, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rho
          lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
          temp, cpp, ttab):
     # chunks of particles, not one call per particle: a call reference-counts its 48 arrays (atomic operations
-    # on counters both threads share; ~10 % of the push when it was called per particle)
+    # on counters both threads share; ~10 % of the push when it was called per particle).  A fixed number of
+    # chunks: numba.get_num_threads() here would make the kernel uncacheable (a dynamic global)
     n = idx.shape[0]
-    nch = min(n, 4 * numba.get_num_threads())
+    nch = min(n, 64)
     for c in numba.prange(nch):
         _advance(idx, c * n // nch, (c + 1) * n // nch, pos, vel, spin, tet, time, nstep, status, ncont, dtnext,
                  diam, rhop, ev_tri, ev_n, ev_pos, lost_why,
