@@ -44,7 +44,7 @@ DEFAULT_FDT = 1e-4
 INTEGRATORS = L.INTEGRATORS
 DEFAULT_INTEGRATOR = L.INTEGRATORS[0]
 #: Local error tolerance of the adaptive integrator (docs/physics.md, Adaptive integrator), and its range.
-DEFAULT_TOLERANCE = 1e-6
+DEFAULT_TOLERANCE = 3e-6
 MAX_TOLERANCE = 0.1
 #: History rows the adaptive integrator can write (steps + events; an impact takes tens to hundreds).
 ADAPTIVE_HISTORY_ROWS = 20_000

@@ -291,6 +291,8 @@ def resolve_impact(radius, speed, angle, spin0, pair, flags, hist, every, out):
 
 # -- dispatch on the integrator (flags[L.INTEGRATOR], names in layout.INTEGRATORS) ---------------------------
 # Kept in this file so that numba's cache, which tracks only the defining file, recompiles them with the loop.
+# Numba's cache does not see changes in the files these call (bouncestick.integrators): a change there must
+# come with a change here (this line counts), or stale compiled code is loaded from __pycache__.
 
 @njit(cache=True)
 def resolve(radius, speed, angle, spin0, pair, flags, hist, every, out):

@@ -53,7 +53,7 @@ MAX_ITER = 200_000
 MAX_STEP = 0.25
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def event_values(y, c, md, aux, gamma, g):
     """Event functions of the current mode: an event fires where its value goes from < 0 to >= 0."""
     for j in range(N_EV):
@@ -78,7 +78,7 @@ def event_values(y, c, md, aux, gamma, g):
         g[EV_CAPTURE] = K.capture_value(y, c, md, aux)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def dense(y0, k, h, x, yout):
     """Continuous extension of the last step at y(t0 + x h) (4th order; dopri.P)."""
     x2 = x * x
@@ -93,7 +93,7 @@ def dense(y0, k, h, x, yout):
         yout[i] = y0[i] + h * acc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def dense_one(y0, k, h, x, i):
     """Component i of :func:`dense`."""
     x2 = x * x
@@ -103,7 +103,7 @@ def dense_one(y0, k, h, x, i):
     return y0[i] + h * acc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", _nrt=False)
 def event_at(j, y0, k, h, x, c, md, aux, gamma, ytmp, dytmp, g, s0):
     """Value of event j at y(t0 + x h) on the dense output: the overlap and v_n events need one component,
     the others a force evaluation."""
@@ -118,12 +118,25 @@ def event_at(j, y0, k, h, x, c, md, aux, gamma, ytmp, dytmp, g, s0):
     if j == EV_RELOAD:
         return dense_one(y0, k, h, x, 0) - c[K.DELTA_STAR]
     dense(y0, k, h, x, ytmp)
-    K.rhs(ytmp, c, md, dytmp, aux, s0 + x * h if s0 >= 0.0 else -1.0)
+    K.rhs(ytmp, c, md, dytmp, 0, aux, s0 + x * h if s0 >= 0.0 else -1.0)
     event_values(ytmp, c, md, aux, gamma, g)
     return g[j]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
+def event_at_call(j, y0, k, h, x, c, md, aux, gamma, ytmp, dytmp, g, s0):
+    """:func:`event_at` as a call (the inlined copies stay in the hot loops only: compile time)."""
+    return event_at(j, y0, k, h, x, c, md, aux, gamma, ytmp, dytmp, g, s0)
+
+
+@njit(cache=True, _nrt=False)
+def rhs_cold(y, c, md, dk, row, aux, s_ind):
+    """contact.rhs as a call, for the restarts after events (contact.rhs is inlined where it is hot: numba's
+    reference counting of array arguments costs more than the right-hand side itself)."""
+    K.rhs(y, c, md, dk, row, aux, s_ind)
+
+
+@njit(cache=True, _nrt=False)
 def locate(j, y0, k, h, g_lo, g_hi, x_hi, c, md, aux, gamma, ytmp, dytmp, g, s0):
     """Smallest step fraction x in (0, 1] at which event j fires (Illinois false position on the dense output);
     returns x on the side where the event value is >= 0, so that the state is past the switch. s0 > 0: the
@@ -150,8 +163,8 @@ def locate(j, y0, k, h, g_lo, g_hi, x_hi, c, md, aux, gamma, ytmp, dytmp, g, s0)
     return hi
 
 
-@njit(cache=True)
-def settle_friction(y, c, md, dy, aux, s_ind):
+@njit(cache=True, _nrt=False)
+def settle_friction(y, c, md, dk, row, aux, s_ind):
     """Make the stick/slip mode consistent after a switch. A stick state beyond the Coulomb limit (the limit
     touches 0 where N changes sign) slides, in the direction in which sliding can go on (the trial force's
     sign is noise where the limit is ~0); a slip that cannot go on in either direction sticks again, its spring reset
@@ -161,20 +174,20 @@ def settle_friction(y, c, md, dy, aux, s_ind):
     if md[K.SLIP] == 0:
         md[K.SLIP] = 1
         c[K.SIGMA] = math.copysign(1.0, aux[K.FT])
-        K.rhs(y, c, md, dy, aux, s_ind)
+        rhs_cold(y, c, md, dk, row, aux, s_ind)
     if aux[K.G_FRIC] >= 0.0 and abs(aux[K.FT]) < 1e-6 * c[K.F_SCALE]:
         c[K.SIGMA] = -c[K.SIGMA]
-        K.rhs(y, c, md, dy, aux, s_ind)
+        rhs_cold(y, c, md, dk, row, aux, s_ind)
     if aux[K.G_FRIC] >= 0.0:
         md[K.SLIP] = 0
         a = aux[K.A]
         eta = c[K.ALPHA] * math.sqrt(c[K.MASS] * 4.0 / 3.0 * c[K.E_STAR] * a)
         spring = aux[K.FT] + eta * (y[2] + c[K.R] * y[3])
         y[4] = (spring / a if a > 0.0 else 0.0) if md[K.SHRINK] == 1 else spring
-        K.rhs(y, c, md, dy, aux, s_ind)
+        rhs_cold(y, c, md, dk, row, aux, s_ind)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def write_row(hist, rows, t, y, aux, radius):
     if rows >= hist.shape[0]:
         return rows
@@ -196,7 +209,19 @@ def write_row(hist, rows, t, y, aux, radius):
 def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out):
     """Resolve one impact with the adaptive integrator; the arguments and ``out`` are those of
     bouncestick.solver.resolve_impact, with the tolerance in pair[L.TOLERANCE]. History rows are written at
-    every ``every``-th accepted step and at every event."""
+    every ``every``-th accepted step and at every event. Allocates the work arrays of :func:`integrate`."""
+    return integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, np.zeros(K.NC),
+                     np.zeros(K.NM, dtype=np.int64), np.empty(K.NY), np.zeros(K.NY), np.zeros(K.NA), np.zeros(K.NA),
+                     np.zeros(K.NA), np.empty((7, K.NY)), np.empty(K.NY), np.empty(K.NY), np.empty((1, K.NY)),
+                     np.empty(N_EV), np.empty(N_EV), np.empty(N_EV), np.empty(N_EV), np.empty(N_EV))
+
+
+@njit(cache=True, _nrt=False)
+def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md, sc, y, aux, aux_s, aux_m, kk, ytmp,
+              ynew, dytmp, g0, g1, gtmp, gmid, xm):
+    """:func:`resolve_adaptive` in preallocated work arrays (c, md, y, aux, aux_s, aux_m zero on entry).
+    Compiled without numba's reference counting (_nrt=False; nothing here allocates): its atomic increments
+    and decrements of every array argument of every inner call cost more than the right-hand side itself."""
     e_star = pair[L.E_STAR]
     # set-up, squeeze film on approach (eq 21) and time scale (eq 4): kernels.approach, as in the Verlet loop
     mass, inertia, gamma, pull_off, c_adh, vn0, vt0, dv_film, vn1, v_ref, t_c = approach(
@@ -211,8 +236,6 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
     tol = pair[L.TOLERANCE]
     stop = flags[L.STOP_AT_CAPTURE] == 1
 
-    c = np.zeros(K.NC)
-    md = np.zeros(K.NM, dtype=np.int64)
     c[K.R] = radius
     c[K.MASS] = mass
     c[K.INERTIA] = inertia
@@ -233,10 +256,13 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
         c[K.DELTA_YIELD] = jkr_overlap(c[K.A_YIELD], radius, e_star, gamma)
         c[K.FORCE_YIELD] = jkr_force(c[K.A_YIELD], radius, e_star, gamma)
     c[K.XI_CRIT] = pair[L.XI_RATIO] * radius
-    if flags[L.ROLLING] == 1 and gamma > 0.0:
+    # an exactly normal impact without spin has no slip (V_t = Omega = 0 stay 0): the spring, the slider and the
+    # rolling displacement stay 0, so friction and rolling are skipped (the same result, exactly)
+    tangential = vt0 != 0.0 or spin0 != 0.0
+    if flags[L.ROLLING] == 1 and gamma > 0.0 and tangential:
         md[K.ROLL] = 1
         c[K.A_ZERO] = zero_load_radius(radius, e_star, gamma)
-    md[K.FRIC] = 1 if mu > 0.0 else 0
+    md[K.FRIC] = 1 if mu > 0.0 and tangential else 0
     c[K.S_END_R] = stable_branch_end(radius, c_adh)
     c[K.R_EFF] = radius
     c[K.S_END] = c[K.S_END_R]
@@ -246,7 +272,6 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
     vt_ref = max(vt0, abs(spin0) * radius)
     if vt_ref <= 0.0:
         vt_ref = vn1
-    sc = np.empty(K.NY)
     sc[7] = t_c
     sc[0] = v_ref * t_c
     sc[1] = vn1
@@ -260,30 +285,18 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
     for i in range(K.NY):
         sc[i] = 1.0 / (tol * sc[i])
 
-    y = np.zeros(K.NY)
     y[1] = -vn1
     y[2] = vt0
     y[3] = spin0
-    aux = np.zeros(K.NA)
-    aux_s = np.zeros(K.NA)
-    aux_m = np.zeros(K.NA)
     a0 = (2.0 * math.pi * gamma * radius * radius / e_star) ** (1.0 / 3.0) if gamma > 0.0 else 0.0
     aux[K.S_GUESS] = math.sqrt(a0)
-    kk = np.empty((7, K.NY))
-    ytmp = np.empty(K.NY)
-    ynew = np.empty(K.NY)
-    dytmp = np.empty(K.NY)
-    g0 = np.empty(N_EV)
-    g1 = np.empty(N_EV)
-    gtmp = np.empty(N_EV)
-    gmid = np.empty(N_EV)
     if md[K.PLASTIC] == 1 and a0 > c[K.A_YIELD]:
         # yield below the snap-in radius (a soft particle): plastic from first touch, from (delta_y, F_y) along
         # K_np, as the Verlet loop's first step does
         md[K.BRANCH] = 1
         y[6] = c[K.FORCE_YIELD] - plastic_stiffness(a0, radius, e_star, p_y, c[K.A_YIELD], c[K.A_CRIT]) * c[
             K.DELTA_YIELD]
-    K.rhs(y, c, md, kk[0], aux, -1.0)
+    rhs_cold(y, c, md, kk, 0, aux, -1.0)
     c[K.N_SIGN] = math.copysign(1.0, aux[K.N_LOAD])
     if md[K.FRIC] == 1:
         # stick or slip from the start: the trial force at t = 0, or just after it when both it and the
@@ -302,7 +315,7 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
         if g_start > 0.0:
             md[K.SLIP] = 1
             c[K.SIGMA] = math.copysign(1.0, ft_start)
-            K.rhs(y, c, md, kk[0], aux, -1.0)
+            rhs_cold(y, c, md, kk, 0, aux, -1.0)
     event_values(y, c, md, aux, gamma, g0)
 
     t = 0.0
@@ -329,9 +342,19 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
     s_end = 0.0
     h_time = h
     no_final = False
-    for _ in range(MAX_ITER):
+    # chattering watchdog: where N changes sign the Coulomb limit and its rate are ~0 and the stick/slip functions
+    # are noise; a contact that makes no progress in time over 64 passes steps on with those switches off
+    t_watch = 0.0
+    chatter = 0
+    for n_pass in range(MAX_ITER):
         if (captured and stop) or separated or y[7] >= t_max:
             break
+        if n_pass % 64 == 63:
+            if md[K.FRIC] == 1 and y[7] - t_watch < 1e-9 * t_c:
+                chatter = 4
+                if param == 0:
+                    h = max(h, 1e-4 * t_c)
+            t_watch = y[7]
         if param == 0:
             h = min(h, h_max)
             if y[7] + h > t_max:
@@ -350,7 +373,7 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
             if st < 6:
                 if param == 1 and ytmp[1] <= 0.0:
                     bad = True
-                K.rhs(ytmp, c, md, kk[st], aux_s, s_cur + RK_C[st] * h if param == 1 else -1.0)
+                K.rhs(ytmp, c, md, kk, st, aux_s, s_cur + RK_C[st] * h if param == 1 else -1.0)
         for i in range(K.NY):
             ynew[i] = ytmp[i]
         if param == 1 and (bad or ynew[1] <= 0.0):
@@ -358,9 +381,9 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
             param = 0
             no_final = True
             h = h_time
-            K.rhs(y, c, md, kk[0], aux, -1.0)
+            rhs_cold(y, c, md, kk, 0, aux, -1.0)
             continue
-        K.rhs(ynew, c, md, kk[6], aux_s, s_cur + h if param == 1 else -1.0)
+        K.rhs(ynew, c, md, kk, 6, aux_s, s_cur + h if param == 1 else -1.0)
         err = 0.0
         for i in range(K.NY):
             e = 0.0
@@ -387,7 +410,7 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
             s_cur = math.sqrt(aux[K.A])
             s_end = c[K.S_END] if gamma > 0.0 else 0.0
             h = s_end - s_cur
-            K.rhs(y, c, md, kk[0], aux, s_cur)
+            rhs_cold(y, c, md, kk, 0, aux, s_cur)
             g0[EV_SEP] = -1.0
             continue
         first = -1
@@ -399,13 +422,33 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
             # the friction and rolling event functions can rise above 0 and fall back within one step: look at
             # the middle of the step too
             aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
-            event_at(EV_FRIC, y, kk, h, 0.5, c, md, aux_m, gamma, ytmp, dytmp, gmid, s_step)
+            event_at_call(EV_FRIC, y, kk, h, 0.5, c, md, aux_m, gamma, ytmp, dytmp, gmid, s_step)
+            for j in range(N_EV):
+                xm[j] = 0.5
+            for j in (EV_FRIC, EV_ROLL):
+                if g0[j] < 0.0 and gmid[j] < 0.0 and g1[j] < 0.0:
+                    # all three below 0: a short excursion above 0 (a brief slip, the spring's oscillation
+                    # touching the limit) can still hide between them. The parabola through the three has its
+                    # peak at x_p; if it rises more than halfway to 0, look there.
+                    cq = 2.0 * (g1[j] - 2.0 * gmid[j] + g0[j])
+                    bq = g1[j] - g0[j] - cq
+                    if cq < 0.0:
+                        x_p = -bq / (2.0 * cq)
+                        g_top = max(g0[j], max(gmid[j], g1[j]))
+                        if 0.0 < x_p < 1.0 and g0[j] - bq * bq / (4.0 * cq) >= 0.5 * g_top:
+                            aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
+                            g_p = event_at_call(j, y, kk, h, x_p, c, md, aux_m, gamma, ytmp, dytmp, gtmp, s_step)
+                            if g_p >= 0.0:
+                                gmid[j] = g_p
+                                xm[j] = x_p
         for j in range(N_EV):
+            if chatter > 0 and (j == EV_FRIC or j == EV_LOAD):
+                continue
             x_hi = 1.0
             g_hi = g1[j]
             if mid and (j == EV_FRIC or j == EV_ROLL or j == EV_LOAD) and g0[j] < 0.0 and g1[j] < 0.0 \
                     and gmid[j] >= 0.0:
-                x_hi = 0.5
+                x_hi = xm[j]
                 g_hi = gmid[j]
             if g0[j] < 0.0 and g_hi >= 0.0:
                 aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
@@ -415,6 +458,20 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
                 if x < x_first:
                     x_first = x
                     first = j
+        if mid and first >= 0 and chatter == 0:
+            # the friction, rolling and load functions can also rise above 0 and fall back inside [0, x_first]:
+            # look at x_first. A contact that sticks where N changes sign is always past the limit there (mu|N|
+            # = 0 < |F_t|), so the stick->slip switch just before the sign change of N is never stepped over.
+            aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
+            event_at_call(EV_FRIC, y, kk, h, x_first, c, md, aux_m, gamma, ytmp, dytmp, gmid, s_step)
+            for j in (EV_FRIC, EV_ROLL, EV_LOAD):
+                if j != first and g0[j] < 0.0 and gmid[j] >= 0.0:
+                    aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
+                    x = locate(j, y, kk, h, g0[j], gmid[j], x_first, c, md, aux_m, gamma, ytmp, dytmp, gtmp,
+                               s_step)
+                    if x < x_first:
+                        x_first = x
+                        first = j
         if first >= 0 and param == 0 and x_first * h < 1e-12 * t_c:
             stalled += 1
             if stalled > 20:
@@ -442,9 +499,17 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
             for j in range(N_EV):
                 g0[j] = g1[j]
             steps += 1
+            if chatter > 0:
+                # stepped over the noise with the switches off: resynchronise the load sign and the mode
+                chatter -= 1
+                c[K.N_SIGN] = math.copysign(1.0, aux[K.N_LOAD])
+                settle_friction(y, c, md, kk, 0, aux, s_cur if param == 1 else -1.0)
+                event_values(y, c, md, aux, gamma, g0)
+                if param == 1:
+                    g0[EV_SEP] = -1.0
             if md[K.FRIC] == 1 and md[K.SLIP] == 0 and aux[K.G_FRIC] > 0.0:
                 # beyond the limit without a located crossing (it started on it): slide from here
-                settle_friction(y, c, md, kk[0], aux, s_cur if param == 1 else -1.0)
+                settle_friction(y, c, md, kk, 0, aux, s_cur if param == 1 else -1.0)
                 event_values(y, c, md, aux, gamma, g0)
                 if param == 1:
                     g0[EV_SEP] = -1.0
@@ -468,7 +533,7 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
             y[i] = ytmp[i]
         if param == 1:
             s_cur += x_first * h
-        K.rhs(y, c, md, dytmp, aux, s_cur if param == 1 else -1.0)
+        rhs_cold(y, c, md, dytmp, 0, aux, s_cur if param == 1 else -1.0)
         if y[0] > max_overlap:
             max_overlap = y[0]
         if aux[K.FN] > max_fn:
@@ -530,11 +595,11 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
         else:
             captured = True
         s_ind = s_cur if param == 1 else -1.0
-        K.rhs(y, c, md, kk[0], aux, s_ind)
+        rhs_cold(y, c, md, kk, 0, aux, s_ind)
         if first == EV_FRIC and was_slip == 0 and aux[K.G_FRIC] <= 0.0:
             aux[K.G_FRIC] = 1e-300  # located past the switch: slide (the root's side is within rounding)
         if md[K.FRIC] == 1:
-            settle_friction(y, c, md, kk[0], aux, s_ind)
+            settle_friction(y, c, md, kk, 0, aux, s_ind)
         event_values(y, c, md, aux, gamma, g0)
         if param == 1:
             g0[EV_SEP] = -1.0

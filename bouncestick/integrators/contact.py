@@ -56,9 +56,10 @@ def branch_radius(delta_rel, r_e, c_adh, s_guess, s_end):
     return jkr_radius(delta_rel, r_e, c_adh, s_guess, s_end)
 
 
-@njit(cache=True)
-def rhs(y, c, md, dy, aux, s_ind):
-    """dy/dt in the current mode; fills aux (contact radius, forces, friction and rolling event values).
+@njit(cache=True, inline="always", _nrt=False)
+def rhs(y, c, md, dk, row, aux, s_ind):
+    """dy/dt in the current mode, into row ``row`` of dk; fills aux (contact radius, forces, friction and rolling
+    event values). Inlined where it is hot (bouncestick.integrators.adaptive.integrate).
 
     y[7] is the time. With s_ind >= 0 (else -1) the independent variable is s = sqrt(a) on an unloading branch
     instead of the time (bouncestick.integrators.adaptive, final approach to separation): a = s_ind^2, and dy/ds =
@@ -76,35 +77,35 @@ def rhs(y, c, md, dy, aux, s_ind):
         r_e = c[R_EFF]
         a = s_ind * s_ind
         fn = jkr_force(a, r_e, e_star, gamma)
-        dy[6] = 0.0
+        dk[row, 6] = 0.0
     elif branch == 1:
         r_e = radius
         a = branch_radius(delta, radius, c_adh, aux[S_GUESS], c[S_END_R])
         fn = y[6]
         k_p = plastic_stiffness(a, radius, e_star, c[P_Y], c[A_YIELD], c[A_CRIT])
-        dy[6] = -k_p * vn
+        dk[row, 6] = -k_p * vn
     else:
         r_e = c[R_EFF]
         a = branch_radius(delta - c[DELTA_P], r_e, c_adh, aux[S_GUESS], c[S_END])
         fn = jkr_force(a, r_e, e_star, gamma)
-        dy[6] = 0.0
+        dk[row, 6] = 0.0
     aux[S_GUESS] = math.sqrt(a)
     eta = c[ALPHA] * math.sqrt(mass * 4.0 / 3.0 * e_star * a)
     fd = -eta * vn
     acc_n = (fn + fd) / mass
-    dy[0] = -vn
-    dy[1] = acc_n
+    dk[row, 0] = -vn
+    dk[row, 1] = acc_n
     ft = 0.0
     mr = 0.0
-    dy[4] = 0.0
-    dy[5] = 0.0
+    dk[row, 4] = 0.0
+    dk[row, 5] = 0.0
     n_load = fn + fd + 2.0 * c[PULL_OFF]
     if md[ROLL] == 1:
         om = y[3]
         x = a / c[A_ZERO]
         mr = -4.0 * c[PULL_OFF] * y[5] * x * math.sqrt(x)
         if md[CLAMP] == 0:
-            dy[5] = radius * om
+            dk[row, 5] = radius * om
             aux[G_ROLL] = abs(y[5]) - c[XI_CRIT]
         else:
             aux[G_ROLL] = -radius * om * math.copysign(1.0, y[5])
@@ -114,7 +115,7 @@ def rhs(y, c, md, dy, aux, s_ind):
         if md[SLIP] == 0:
             spring = y[4] * a if md[SHRINK] == 1 else y[4]
             ft = spring - eta * slip
-            dy[4] = -8.0 * c[G_STAR] * slip * (1.0 if md[SHRINK] == 1 else a)
+            dk[row, 4] = -8.0 * c[G_STAR] * slip * (1.0 if md[SHRINK] == 1 else a)
             aux[G_FRIC] = abs(ft) - limit
         else:
             sigma = c[SIGMA]
@@ -137,13 +138,13 @@ def rhs(y, c, md, dy, aux, s_ind):
                 aux[G_FRIC] = d_limit - sigma * d_trial
             else:
                 aux[G_FRIC] = -1.0
-    dy[2] = ft / mass
-    dy[3] = (radius * ft + mr) / c[INERTIA]
-    dy[7] = 1.0
+    dk[row, 2] = ft / mass
+    dk[row, 3] = (radius * ft + mr) / c[INERTIA]
+    dk[row, 7] = 1.0
     if s_ind >= 0.0:
         dt_ds = -(4.0 * a * s_ind / r_e - c_adh) / vn
         for i in range(NY):
-            dy[i] *= dt_ds
+            dk[row, i] *= dt_ds
     aux[A] = a
     aux[FN] = fn
     aux[FD] = fd
@@ -152,7 +153,7 @@ def rhs(y, c, md, dy, aux, s_ind):
     aux[N_LOAD] = n_load
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def capture_value(y, c, md, aux):
     """> 0 when the particle can no longer separate: -(1/2 m v_n^2 + escape work along the branch it would
     unload on) (kernels.normal.escape_work; docs/physics.md, capture criterion). Needs aux of the same y."""

@@ -27,18 +27,23 @@ def compare(model, d, v, a, **numerics):
 # (particle, wall, without, diameters, speeds): micron and millimetre, adhesive and not, plastic and not
 GRID = [
     ("NH4", "molybdenum", (), [4.9e-6], [2.0, 20.0]),
-    ("NH4", "molybdenum", ("adhesion",), [4.9e-6], [10.0]),
+    ("NH4", "molybdenum", ("adhesion",), [4.9e-6], [1.0]),
     ("NH4", "molybdenum", ("plasticity",), [4.9e-6], [20.0]),
-    ("alumina", "al7178", (), [5e-3], [3.9]),
+    ("alumina", "al7178", (), [5e-3], [10.0]),
+    ("ard", "alumina", (), [10e-6], [2.5]),
 ]
+#: normal to grazing, with the stick/slip transitions of 85-90 deg (a brief slip just before N changes sign)
+ANGLES = [2.0, 15.0, 45.0, 85.0, 87.0, 88.0, 89.0, 89.5, 90.0]
 
 
 @pytest.mark.parametrize("particle, wall, without, ds, vs", GRID)
 def test_agrees_with_verlet(particle, wall, without, ds, vs):
     """Default tolerance vs Verlet at f_dt = 1e-5 over 2-90 deg: CoR_n, CoR_t within 2e-3, Omega within 1 %,
-    the same outcome (measured: <= 2e-4, 3e-4 and 1.2e-3 on these; docs/physics.md for the full grid)."""
+    the same outcome (issue 11's goal; measured on the big grid below at tolerance 1e-5, 3x the default:
+    <= 1.5e-4, 2.2e-4 and 0.11 %). The ARD and alumina cases at 88-89.5 deg used to miss a short slip episode
+    (CoR_t off by 6e-3, Omega by 3.6 %) before the parabola check at mid-step and the check at each event."""
     m = ImpactModel.from_names(particle, wall, without=without)
-    d, v, a = (x.ravel() for x in np.meshgrid(ds, vs, [2.0, 15.0, 45.0, 89.0, 90.0]))
+    d, v, a = (x.ravel() for x in np.meshgrid(ds, vs, ANGLES))
     dn, dt, dom, flips, n = compare(m, d, v, a)
     assert n > 0 and flips == 0
     assert dn < 2e-3 and dt < 2e-3 and dom < 0.01, (dn, dt, dom)
@@ -46,21 +51,44 @@ def test_agrees_with_verlet(particle, wall, without, ds, vs):
 
 @pytest.mark.slow
 def test_agrees_with_verlet_big_grid():
-    """The full grid: 1 um - 5 mm, 1-100 m/s, 2-90 deg, six material/family combinations."""
+    """The full grid: 1 um - 5 mm, 1-60 m/s, 2-90 deg, seven material/family combinations (with and without
+    adhesion and plasticity), within issue 11's goal at the default tolerance."""
     cases = [
         ("NH4", "molybdenum", (), [1e-6, 4.9e-6, 2e-5], [1.0, 5.0, 20.0, 60.0]),
         ("NH4", "molybdenum", ("adhesion",), [4.9e-6], [1.0, 10.0, 60.0]),
         ("NH4", "molybdenum", ("plasticity",), [4.9e-6], [2.0, 20.0]),
+        ("NH4", "molybdenum", ("adhesion", "plasticity"), [4.9e-6, 1e-3], [2.0, 20.0]),
         ("alumina", "al7178", (), [5e-3, 1e-3], [1.0, 3.9, 10.0]),
         ("alumina", "float_glass", ("squeeze_film",), [5e-3], [3.9]),
         ("ard", "alumina", (), [3e-6, 10e-6], [1.0, 2.5, 10.0]),
     ]
     for particle, wall, without, ds, vs in cases:
         m = ImpactModel.from_names(particle, wall, without=without)
-        d, v, a = (x.ravel() for x in np.meshgrid(ds, vs, [2.0, 5.0, 15.0, 30.0, 45.0, 60.0, 89.0, 90.0]))
+        d, v, a = (x.ravel() for x in np.meshgrid(ds, vs, [2.0, 5.0, 15.0, 30.0, 45.0, 60.0, 75.0, *ANGLES[3:]]))
         dn, dt, dom, flips, n = compare(m, d, v, a)
         assert flips == 0 and dn < 2e-3, (particle, wall, without, dn, flips)
-        assert dt < 2e-2 and dom < 0.05, (particle, wall, without, dt, dom)  # near-normal ARD spin: see docs
+        assert dt < 2e-3 and dom < 0.01, (particle, wall, without, dt, dom)
+
+
+def test_normal_impact_skips_friction():
+    """An exactly normal impact without spin has no slip: friction and rolling are skipped, and the result is
+    that of the same impact with friction switched off (to the integration tolerance: the friction events no
+    longer cut the steps)."""
+    m = ImpactModel.from_names("NH4", "molybdenum")
+    a = m.impact(4.9e-6, 10.0, 90.0)
+    b = m.with_(families=m.families - {"friction", "rolling"}).impact(4.9e-6, 10.0, 90.0)
+    assert a.cor_n == b.cor_n and a.steps == b.steps and a.omega == 0.0 and a.cor_t == 0.0
+
+
+def test_chattering_at_load_sign_change_terminates():
+    """Where N changes sign while sliding, the stick/slip functions are noise (the limit and its rate are ~0):
+    at a loose tolerance the contact used to switch back and forth with ever smaller steps until the
+    iteration limit (187,000 steps); the watchdog steps over it and the result stays near Verlet's."""
+    m = ImpactModel.from_names("NH4", "molybdenum")
+    r = m.with_(tolerance=1e-3).impact(2e-5, 20.0, 89.0)
+    ref = m.with_(**REF).impact(2e-5, 20.0, 89.0)
+    assert r.steps < 1000 and not r.stuck
+    assert r.cor_n == pytest.approx(ref.cor_n, abs=2e-3) and r.cor_t == pytest.approx(ref.cor_t, abs=5e-3)
 
 
 def test_tolerance_converges():
