@@ -28,8 +28,8 @@ from bouncestick import ImpactModel
 FDTS = (5e-2, 2e-2, 1e-2, 5e-3, 2e-3, 1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5)
 FDTS_REDUCED = (2e-2, 1e-2, 1e-3, 1e-4)
 #: tolerances of the adaptive integrator (rows with scheme "adaptive"; their "fdt" column holds the tolerance)
-TOLERANCES = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8)
-TOLERANCES_REDUCED = (1e-3, 1e-5, 1e-7)
+TOLERANCES = (1e-2, 1e-3, 1e-4, 1e-5, 3e-6, 1e-6, 1e-7, 1e-8)
+TOLERANCES_REDUCED = (1e-3, 1e-5, 3e-6, 1e-7)
 
 
 def cases():

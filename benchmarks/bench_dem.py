@@ -3,10 +3,11 @@
     python benchmarks/bench_dem.py [--repeat 200] [--batch 2000]
 
 Prints, for the adaptive integrator (default) and the paper's Verlet scheme at f_dt = 1e-4, the time per
-impact on one core (one-thread batch, alternating the two), their ratio, the single-call time, the batch
-throughput on all cores, and the cost of each physics family (time with it switched off over time with all
-on), all measured in this one run so that the ratios are meaningful on a noisy machine. The paper reports ~4 s
-per impact for ~25,000 steps; issue 11's target: <= 20 us per impact and >= 75x Verlet at f_dt = 1e-4.
+impact on one core (one-thread batch, alternating the two), their ratio, for the paper's normal impact and for
+the same impact at 30 deg (friction and rolling at work), the single-call time, the batch throughput on all
+cores, and the cost of each physics family (time with it switched off over time with all on), all measured in
+this one run so that the ratios are meaningful on a noisy machine. The paper reports ~4 s per impact for
+~25,000 steps; issue 11's target: <= 20 us per impact and >= 75x Verlet at f_dt = 1e-4.
 """
 
 from __future__ import annotations
@@ -34,11 +35,11 @@ def time_single(model: ImpactModel, repeat: int) -> float:
     return statistics.median(samples)
 
 
-def time_batch(model: ImpactModel, n: int, threads: int) -> float:
+def time_batch(model: ImpactModel, n: int, threads: int, angle: float = CASE["angle"]) -> float:
     numba.set_num_threads(threads)
     d = np.full(n, CASE["diameter"])
     v = np.full(n, CASE["speed"])
-    a = np.full(n, CASE["angle"])
+    a = np.full(n, angle)
     model.impact_batch(d[:4], v[:4], a[:4])
     t0 = time.perf_counter()
     model.impact_batch(d, v, a)
@@ -58,12 +59,13 @@ def main() -> None:
     print(f"  adaptive, tolerance {model.tolerance:g}: {ra.steps} steps, CoR_n = {ra.cor_n:.6f}")
     print(f"  verlet, f_dt = {verlet.fdt:g}: {rv.steps} steps, CoR_n = {rv.cor_n:.6f}")
     n_v = max(args.batch // 200, 10)
-    ta, tv = [], []
-    for _ in range(3):  # alternate, best of three each
-        ta.append(time_batch(model, args.batch, 1) / args.batch)
-        tv.append(time_batch(verlet, n_v, 1) / n_v)
-    print(f"one core, batch: adaptive {min(ta) * 1e6:.2f} us/impact, verlet {min(tv) * 1e6:.1f} us/impact: "
-          f"ratio {min(tv) / min(ta):.0f}x (goal >= 75x, <= 20 us)")
+    for angle in (CASE["angle"], 30.0):
+        ta, tv = [], []
+        for _ in range(3):  # alternate, best of three each
+            ta.append(time_batch(model, args.batch, 1, angle) / args.batch)
+            tv.append(time_batch(verlet, n_v, 1, angle) / n_v)
+        print(f"one core, batch, {angle:g} deg: adaptive {min(ta) * 1e6:.2f} us/impact, verlet {min(tv) * 1e6:.1f} "
+              f"us/impact: ratio {min(tv) / min(ta):.0f}x (goal >= 75x, <= 20 us)")
     r = ra
     t1 = time_single(model, args.repeat)
     print(f"single impact, one core (median of {args.repeat}): {t1 * 1e3:.3f} ms "

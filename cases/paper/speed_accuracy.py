@@ -66,7 +66,7 @@ def main(reduced: bool = False, outdir=None) -> dict:
                     textcoords="offset points",
                     xytext=(3, 3),
                 )
-        for tol in (1e-3, 1e-5, 1e-7):
+        for tol in (1e-3, 3e-6, 1e-7):
             if (case, "adaptive", tol) in cost:
                 ax1.annotate(f"tol {tol:.0e}", (cost[(case, "adaptive", tol)] * 1e3, err[(case, "adaptive", tol)]),
                              fontsize=7, textcoords="offset points", xytext=(3, -9))
@@ -108,7 +108,7 @@ if __name__ == "__main__":
             f"{case}: f_dt {f:g}: error {e[a]:.2e}, {c[a] * 1e3:.3f} ms/impact; "
             f"f_dt 1e-4: error {e[b]:.2e}, {c[b] * 1e3:.3f} ms/impact"
         )
-        for tol in (1e-4, 1e-6):
+        for tol in (1e-4, 1e-5, 3e-6, 1e-6):
             k = (case, "adaptive", tol)
             if k in c:
                 print(f"{case}: adaptive tolerance {tol:g}: error {e[k]:.2e}, {c[k] * 1e3:.4f} ms/impact "
