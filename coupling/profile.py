@@ -71,7 +71,6 @@ class RunProfile:
         self._patch(owner, name, wrapper)
 
     def __enter__(self):
-        import pyvista as pv
         from numba.core import caching, event
 
         import tracking.flow as FL
@@ -109,7 +108,9 @@ class RunProfile:
         self._timed(CH.Merger, "deposition", "outputs: deposition map")
         for name in ("write_collection", "_trajectory_lines"):
             self._timed(R, name, "outputs: write files")
-        self._timed(pv.DataObject, "save", "outputs: write files")
+        from .surface import SurfaceMesh
+
+        self._timed(SurfaceMesh, "save", "outputs: write files")  # a run writes its .vtp files without VTK
         self._timed(caching.Cache, "load_overload", "numba: load cached kernels")
         draw = R._pictures
         times = self.times
