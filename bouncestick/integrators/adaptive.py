@@ -26,6 +26,7 @@ from numba import njit
 
 from ..kernels import layout as L
 from ..kernels.approach import approach
+from ..kernels.energy import project_no_gain
 from ..kernels.normal import (
     flattened_radius,
     jkr_force,
@@ -620,13 +621,7 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
         # Without adhesion the contact forces are elastic or dissipative and the normal motion does not
         # depend on the tangential one: |v_n| at separation <= V_n1, and the tangential + spin energy cannot
         # grow. The exact solution satisfies both; project the numerical one onto them (integration error ~tol).
-        vn = min(vn, vn1)
-        e_in = mass * vt0 * vt0 + inertia * spin0 * spin0
-        e_out = mass * vt * vt + inertia * om * om
-        if e_out > e_in:
-            f = math.sqrt(e_in / e_out)
-            vt *= f
-            om *= f
+        vn, vt, om = project_no_gain(vn, vt, om, vn1, vt0, spin0, mass, inertia)
     out[4] = om
     if separated and not captured:
         vn3 = vn - dv_film
