@@ -79,14 +79,15 @@ def _checkpointed(out: Path) -> tuple[int, list[float]]:
     return n, sorted(f.stat().st_mtime for f in files)
 
 
-def run(scene_path: Path, total: int, out: Path, *extra, time_limit=None, max_disk_gb=20.0, log=None) -> dict:
+def run(scene_path: Path, total: int, out: Path, *extra, time_limit=None, max_disk_gb=20.0, log=None,
+        env=None) -> dict:
     count = max(1, total // N_CLASSES)
     cmd = [sys.executable, "-m", "bouncestick_cli", "run", str(scene_path), "--count", str(count), "--output",
            str(out), "--quiet", *extra]
     err = open(out.parent / f"{out.name}.stderr", "w+")
     load0 = os.getloadavg()[0]
     t = time.perf_counter()
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, env=None if env is None else {**os.environ, **env})
     trace, stopped, last = [], None, 0.0
     while True:
         pid, status, usage = os.wait4(p.pid, os.WNOHANG)
@@ -143,26 +144,41 @@ def describe(r: dict) -> str:
             f"projected wall {r['projected_wall_s'] / 3600:.1f} h (linear)")
 
 
+#: the Dask comparison's variants: (name, --scheduler, environment). "cores shared": each of N workers runs
+#: cores / N numba threads, so every variant uses the whole machine (the default). "1 thread": every process runs
+#: one numba thread (NUMBA_NUM_THREADS=1, inherited by the LocalCluster's workers), so that the throughput can
+#: only grow with the number of workers: this isolates how Dask scales from how numba's threads do.
+DASK_VARIANTS = (
+    ("in-process", None, None),
+    ("local:1", "local:1", None),
+    ("local:2", "local:2", None),
+    ("local:1, 1 thread", "local:1", {"NUMBA_NUM_THREADS": "1"}),
+    ("local:2, 1 thread each", "local:2", {"NUMBA_NUM_THREADS": "1"}),
+)
+
+
 def dask_runs(scenes, total: int, tmp: Path, repeats: int) -> dict:
     size = ["--chunk-size", str(max(1000, total // 40 // 1000 * 1000))]  # ~40 chunks: both workers stay busy
-    times = {"in-process": [], "local:1": [], "local:2": []}
+    times = {name: [] for name, _, _ in DASK_VARIANTS}
     cpu = {k: [] for k in times}
     loads = []
     for rep in range(repeats):  # alternating, so that the machine's load falls on all of them alike
-        for how in times:
-            sched = [] if how == "in-process" else ["--scheduler", how]
-            r = run(scenes[False], total, tmp / f"d{how[-1]}{rep}", *sched, *size)
+        for i, (how, sched, env) in enumerate(DASK_VARIANTS):
+            extra = [] if sched is None else ["--scheduler", sched]
+            r = run(scenes[False], total, tmp / f"d{i}_{rep}", *extra, *size, env=env)
             times[how].append(r["wall_s"])
             cpu[how].append(r["cpu_s"])
             loads += [r["load_start"], r["load_end"]]
-            print(f"{how:>10}  {r['particles']:,d} particles  wall {r['wall_s']:.1f} s  CPU {r['cpu_s']:.0f} s  (load "
-                  f"{r['load_start']:.1f}-{r['load_end']:.1f})", flush=True)
+            print(f"{how:>22}  {r['particles']:,d} particles  wall {r['wall_s']:.1f} s  CPU {r['cpu_s']:.0f} s  "
+                  f"(load {r['load_start']:.1f}-{r['load_end']:.1f})", flush=True)
     best = {w: min(t) for w, t in times.items()}
     d = {"particles": total, "chunk_size": int(size[1]), "wall_s": times, "cpu_s": cpu,
          "load": [min(loads), max(loads)],
          "speedup_2_vs_1": best["local:1"] / best["local:2"],
+         "speedup_2_vs_1_one_thread": best["local:1, 1 thread"] / best["local:2, 1 thread each"],
          "local2_vs_in_process": best["in-process"] / best["local:2"]}
-    print(f"throughput Dask local:2 / local:1 = {d['speedup_2_vs_1']:.2f}, local:2 / in-process = "
+    print(f"throughput Dask local:2 / local:1 = {d['speedup_2_vs_1']:.2f} with the cores shared, "
+          f"{d['speedup_2_vs_1_one_thread']:.2f} with one numba thread per worker; local:2 / in-process = "
           f"{d['local2_vs_in_process']:.2f} (best of {repeats} each; load average {d['load'][0]:.1f}-"
           f"{d['load'][1]:.1f} on {os.cpu_count()} CPUs)")
     return d
@@ -227,7 +243,9 @@ def main(argv=None) -> int:
     plot(result, args.out / "clouds.png")
     if dask:
         print(f"Dask LocalCluster 2 vs 1 workers: {dask['speedup_2_vs_1']:.2f}x throughput at "
-              f"{dask['particles']:,d} particles (load {dask['load'][0]:.1f}-{dask['load'][1]:.1f})")
+              f"{dask['particles']:,d} particles with the cores shared, "
+              f"{dask.get('speedup_2_vs_1_one_thread', float('nan')):.2f}x with one numba thread per worker "
+              f"(load {dask['load'][0]:.1f}-{dask['load'][1]:.1f})")
     print(f"wrote {args.out / 'clouds.json'} and {args.out / 'clouds.png'}")
     return 0
 
@@ -256,13 +274,16 @@ def plot(result: dict, path: Path) -> None:
         part = [r for r in rs if not r["completed"]]
         a.plot([r["particles"] for r in full], [r["peak_rss_mb"] for r in full], style, color=color, label=label)
         b.plot([r["particles"] for r in full], [r["wall_s"] for r in full], style, color=color, label=label)
-        for r in part:
+        # stopped runs (--time-limit): open markers, one legend entry per variant, each point labelled with
+        # what it tracked, the two variants' labels on opposite sides so that they cannot overlap
+        for i, r in enumerate(part):
             a.plot(r["particles"], r["peak_rss_mb"], style[0], color=color, mfc="none", ms=9,
-                   label=f"{label}: partial, {_count_label(r['particles_done'])} tracked")
+                   label=f"{label}: stopped early" if i == 0 else None)
             b.plot(r["particles"], r["projected_wall_s"], style[0], color=color, mfc="none", ms=9,
-                   label=f"{label}: projected from {_count_label(r['particles_done'])} tracked")
-            a.annotate("partial", (r["particles"], r["peak_rss_mb"]), textcoords="offset points", xytext=(-20, 8),
-                       fontsize=8)
+                   label=f"{label}: projected (linear)" if i == 0 else None)
+            a.annotate(f"{_count_label(r['particles_done'])} tracked", (r["particles"], r["peak_rss_mb"]),
+                       textcoords="offset points", xytext=(0, 10 if traj else -16), ha="center", fontsize=8,
+                       color=color)
     for ax in (a, b):
         ax.set_xscale("log")
         ax.set_xticks(counts)
@@ -288,15 +309,22 @@ def plot(result: dict, path: Path) -> None:
         names = list(d["wall_s"])
         best = [min(d["wall_s"][k]) for k in names]
         rate = [d["particles"] / w for w in best]
-        bars = c.bar(names, rate, color=["C2", "C4", "C4"])
+        colors = ["C2" if k == "in-process" else ("C4" if "thread" not in k else "C5") for k in names]
+        bars = c.bar(range(len(names)), rate, color=colors)
+        c.set_xticks(range(len(names)), [k.replace(", ", ",\n") for k in names], fontsize=8)
         for bar, w in zip(bars, best, strict=True):
             c.annotate(f"{w:.0f} s", (bar.get_x() + bar.get_width() / 2, bar.get_height()), ha="center",
                        va="bottom", fontsize=9)
         c.set_ylabel("particles per second (best run)")
         c.set_ylim(0, max(rate) * 1.25)
-        c.set_title(f"Dask, {d['particles']:,d} particles: local:2 / local:1 = {d['speedup_2_vs_1']:.2f}x\n"
-                    f"(load average {d['load'][0]:.1f}-{d['load'][1]:.1f})", fontsize=10)
+        ratios = f"local:2 / local:1 = {d['speedup_2_vs_1']:.2f}x (cores shared)"
+        if "speedup_2_vs_1_one_thread" in d:
+            ratios += f", {d['speedup_2_vs_1_one_thread']:.2f}x (1 thread each)"
+        c.set_title(f"Dask, {d['particles']:,d} particles (load average {d['load'][0]:.1f}-{d['load'][1]:.1f})\n"
+                    + ratios, fontsize=9)
         title += f"; Dask LocalCluster 2 vs 1 workers: {d['speedup_2_vs_1']:.2f}x throughput"
+        if "speedup_2_vs_1_one_thread" in d:
+            title += f" (cores shared), {d['speedup_2_vs_1_one_thread']:.2f}x (one numba thread per worker)"
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -58,6 +58,9 @@ class DaskSession:
             self.cluster = LocalCluster(n_workers=value, threads_per_worker=1, processes=True,
                                         dashboard_address=None, silence_logs=40)
             self.client = Client(self.cluster)
+            # every worker registered before the preparations are pinned below: one that joins later would get
+            # no engine of its own in advance (and, with few chunks, possibly no chunk)
+            self.client.wait_for_workers(value, timeout=120)
         else:
             threads = None  # a worker's numba threads: its own NUMBA_NUM_THREADS (docs/large_clouds.md)
             try:
