@@ -1,7 +1,8 @@
 """Start-up breakdown of ``bouncestick run``: where the seconds of a run go before, around and after tracking.
 
     python benchmarks/bench_startup.py                       # shipped cylinder: cache off vs cache hit, 2 rounds
-    python benchmarks/bench_startup.py --cold                # also a first run with empty numba caches
+    python benchmarks/bench_startup.py --cold                # also first runs with empty numba caches, without
+                                                             # and after `bouncestick compile` (the install step)
     python benchmarks/bench_startup.py --scene S.toml --count 200 --no-pictures --rounds 3
 
 Each run is its own process (``bouncestick run`` as the CLI runs it, with timers wrapped around the driver's
@@ -46,7 +47,9 @@ def child(args) -> None:
 
     times["import the rest"] = time.perf_counter() - t
     times["imports"] = time.perf_counter() - t0
-    kernels = uncompiled(tracking_kernels())
+    from bouncestick.solver import resolve_batch
+
+    kernels = uncompiled(tracking_kernels() + [resolve_batch])
     argv = ["run", args.scene, "--output", args.output]  # not --quiet: the compile notice goes to the progress stream
     if args.count:
         argv += ["--count", str(args.count)]
@@ -122,6 +125,21 @@ def main() -> None:
             results[label] = [r]
             print(f"{label}: {r['times']['process wall']:.1f} s, compiling line printed: "
                   f"{'compiling kernels' in r['stderr']}", flush=True)
+        # the README's install command: `bouncestick compile` after installing, then the first run. The compile
+        # step gets a cache of prepared meshes of its own, so that the first run still prepares the flow
+        compiled_env = dict(NUMBA_CACHE_DIR=tempfile.mkdtemp(prefix="bench_startup_numba_"),
+                            BOUNCESTICK_CACHE_DIR=tempfile.mkdtemp(prefix="bench_startup_cache_"))
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "bouncestick_cli", "compile", str(args.scene)], check=True, cwd=ROOT,
+                       env=dict(os.environ, **compiled_env), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        compile_s = time.perf_counter() - t
+        print(f"bouncestick compile (empty numba cache): {compile_s:.1f} s", flush=True)
+        compiled_env["BOUNCESTICK_CACHE_DIR"] = tempfile.mkdtemp(prefix="bench_startup_cache_")
+        label = "first run after compile (cache miss)"
+        r = run_child(args.scene, args.count, "on", pictures, compiled_env)
+        results[label] = [r]
+        print(f"{label}: {r['times']['process wall']:.1f} s, compiling line printed: "
+              f"{'compiling kernels' in r['stderr']}, kernels compiled: {r['compiled'] or 'none'}", flush=True)
     run_child(args.scene, args.count, "on", pictures, env)  # fills the cache of prepared meshes
     for _ in range(args.rounds):
         for label, mode in (("cache off", "off"), ("cache hit", "on")):
@@ -164,7 +182,9 @@ def main() -> None:
     if args.cold:
         a = results["first run (empty numba cache, cache miss)"][0]["times"]["process wall"]
         b = results["second run (same numba cache, cache hit)"][0]["times"]["process wall"]
-        print(f"first run / warm run: {a / b:.2f}")
+        c = results["first run after compile (cache miss)"][0]["times"]["process wall"]
+        print(f"first run / warm run: {a / b:.2f} without `bouncestick compile`; {c / b:.2f} after it (the README's "
+              f"install command; the compile step took {compile_s:.0f} s)")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,45 @@
+"""``bouncestick compile``: the kernels a run needs, compiled once after installing (the README's install step).
+
+The default suite checks the command on warm kernels and its errors; the slow test compiles into an empty numba
+cache and then checks that the shipped case's first run compiles nothing (the line "compiling kernels" is printed
+whenever a run's kernel is missing from the cache: tracking.cache.compile_notice)."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = ROOT / "cases" / "cylinder_crossflow" / "scene.toml"
+
+
+def cli(*args, env=None, timeout=600):
+    return subprocess.run([sys.executable, "-m", "bouncestick_cli", *args], capture_output=True, text=True,
+                          cwd=ROOT, env=None if env is None else dict(os.environ, **env), timeout=timeout)
+
+
+def test_compile_with_warm_kernels_loads_them_and_says_so():
+    r = cli("compile")
+    assert r.returncode == 0, r.stderr
+    assert "cylinder_crossflow/scene.toml" in r.stderr
+    assert "kernels ready in" in r.stdout
+
+
+@pytest.mark.parametrize("arg, words", [("nowhere.toml", "scene file not found: nowhere.toml")])
+def test_compile_of_a_missing_scene_is_one_line(arg, words):
+    r = cli("compile", arg)
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines() == [f"bouncestick: error: compile: {words}"]
+
+
+@pytest.mark.slow
+def test_after_compile_the_first_run_compiles_nothing(tmp_path):
+    env = {"NUMBA_CACHE_DIR": str(tmp_path / "numba"), "BOUNCESTICK_CACHE_DIR": str(tmp_path / "meshes")}
+    r = cli("compile", env=env, timeout=1800)
+    assert r.returncode == 0, r.stderr
+    assert "compiling kernels for" in r.stderr  # the cache was empty: it compiled
+    run = cli("run", str(SCENE), "--count", "20", "--output", str(tmp_path / "out"), env=env)
+    assert run.returncode == 0, run.stderr
+    assert "compiling kernels" not in run.stderr
