@@ -132,20 +132,37 @@ def _node(first, q, n):
 
 
 @njit(cache=True)
-def stencil_general(point, grid, starts, lens, inv_h, cstarts, firsts, coef, strides, W, idx, wt):
-    """Tensor-product stencil of a base point of any dimension: idx[:4**nb], wt[:4**nb]."""
+def stencil_widths(lens, cstarts, coef):
+    """Nodes per axis that can carry weight: 1 + the last stencil node with a nonzero coefficient on any cell
+    of the axis (1 for a single-node axis, 2 for a linear one, 3 for a cubic axis of 3 nodes, else 4). The
+    stencil skips the others: a spin or temperature axis of 1 or 2 nodes costs 1x or 2x, not 4x."""
+    nb = lens.shape[0]
+    widths = np.ones(nb, np.int64)
+    for j in range(nb):
+        for i in range(max(lens[j] - 1, 1)):
+            for q in range(4):
+                for k in range(4):
+                    if coef[cstarts[j] + i, q, k] != 0.0 and q + 1 > widths[j]:
+                        widths[j] = q + 1
+    return widths
+
+
+@njit(cache=True)
+def stencil_general(point, grid, starts, lens, inv_h, cstarts, firsts, coef, strides, widths, W, idx, wt):
+    """Tensor-product stencil of a base point of any dimension: idx[:m], wt[:m], m = prod(widths) <= 4**nb."""
     nb = point.shape[0]
     m = 1
     idx[0] = 0
     wt[0] = 1.0
     for j in range(nb):
         f = axis_weights(point[j], grid, starts[j], lens[j], inv_h[j], cstarts[j], firsts, coef, W[j])
+        wj = widths[j]
         for e in range(m - 1, -1, -1):  # expand, last entries first: none is overwritten before it is read
             i0, w0 = idx[e], wt[e]
-            for c in range(3, -1, -1):
-                idx[e * 4 + c] = i0 + _node(f, c, lens[j]) * strides[j]
-                wt[e * 4 + c] = w0 * W[j, c]
-        m *= 4
+            for c in range(wj - 1, -1, -1):
+                idx[e * wj + c] = i0 + _node(f, c, lens[j]) * strides[j]
+                wt[e * wj + c] = w0 * W[j, c]
+        m *= wj
     return m
 
 
@@ -175,6 +192,7 @@ def evaluate(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cs
         strides[j] = strides[j + 1] * lens[j + 1]
     xgrid, _, xlens, xinv_h, _, xfirsts, xcoef = xi_axis
     nxi = xlens[0]
+    widths = stencil_widths(lens, cstarts, coef)
     idx = np.zeros(4**nb, np.int64)
     wt = np.zeros(4**nb)
     W = np.zeros((nb, 4))
@@ -221,7 +239,8 @@ def evaluate(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cs
                     wt[m] = W[0, p] * W[1, q]
                     m += 1
         else:
-            m = stencil_general(point, grid, starts, lens, inv_h, cstarts, firsts, coef, strides, W, idx, wt)
+            m = stencil_general(point, grid, starts, lens, inv_h, cstarts, firsts, coef, strides, widths, W, idx,
+                                wt)
         g = 0.0
         for e in range(m):
             g += wt[e] * boundary[idx[e]]
