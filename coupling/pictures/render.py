@@ -149,8 +149,23 @@ def _scaled(surface, factor: float):
     return out
 
 
+def _section_window(dep, axis: int, window_size) -> tuple[int, int]:
+    """A 2-D section wider than it is tall gets a picture of its own shape: the height that its band
+    (``_fit_camera``: 62 % of the height, 85 % of the width) needs for the section plus the flow arrow above it
+    (~0.16 of the width), with 10 % to spare, between SECTION_MIN_HEIGHT and the default height. A wide channel
+    is then not a thin strip between two empty halves of the picture."""
+    extent = np.delete(np.ptp(np.asarray(dep.points, float), axis=0), axis)
+    ratio = extent.min() / max(extent.max(), 1e-300) + 0.16
+    height = 1.1 * ratio * 0.85 * window_size[0] / 0.62
+    return window_size[0], int(round(min(max(height, SECTION_MIN_HEIGHT), window_size[1])))
+
+
+DEFAULT_WINDOW = (1200, 900)
+SECTION_MIN_HEIGHT = 560  # the title, the colour bar and two lines of notes keep their room
+
+
 def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | None = None, boundary=None,
-               title: str | None = None, window_size=(1200, 900)) -> Path | None:
+               title: str | None = None, window_size=None) -> Path | None:
     """Draw the deposition map: a PNG at ``path``, or an interactive window when ``path`` is None.
 
     Parameters
@@ -161,7 +176,7 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     log : True/False for a log/linear colour scale; None: log when the values span more than two decades
     boundary : optional pyvista.PolyData of all boundary faces (cell arrays 'patch', 'patch_type'), as context
     title : text at the top; None: the field and how many particles stuck
-    window_size : picture size in pixels
+    window_size : picture size in pixels; default 1200 x 900, less tall for a 2-D section wider than it is tall
     """
     use_egl_without_display()
     if path is not None and Path(path).suffix.lower() != ".png":
@@ -180,6 +195,8 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     flow = flow_direction(dep, boundary)
     notes = []
 
+    if window_size is None:
+        window_size = _section_window(dep, axis, DEFAULT_WINDOW) if axis >= 0 else DEFAULT_WINDOW
     # geometry in display units (mm for a 10 mm part), so that the axes read in that unit
     if axis >= 0:
         band = _band_width(dep, axis, window_size)

@@ -407,3 +407,21 @@ def test_show_without_display_asks_for_a_screenshot(tmp_path, capsys, monkeypatc
     plate().save(tmp_path / "deposition.vtp")
     code, err = run_show(capsys, tmp_path, "--no-log")
     assert code == 2 and err.count("\n") == 1 and "--screenshot" in err, err
+
+
+def test_wide_2d_section_gets_a_picture_of_its_shape(tmp_path):
+    """A channel 10x longer than high is drawn in a picture less tall than the default (the pitzDaily map was
+    a thin strip between two empty halves), with the deposit rows filling most of its width; a round section
+    keeps the default 1200 x 900."""
+    from matplotlib.image import imread
+
+    wide = channel(length=0.2, height=0.02)
+    render_map(wide, tmp_path / "wide.png")
+    image = imread(tmp_path / "wide.png")[..., :3]
+    assert image.shape[1] == 1200 and 560 <= image.shape[0] <= 700
+    coloured = np.ptp(image, axis=2) > 0.25  # the colour map's hues, not the greys and the white background
+    cols = np.flatnonzero(coloured[: int(0.75 * image.shape[0])].any(axis=0))  # above the colour bar
+    assert cols.max() - cols.min() > 0.7 * image.shape[1]
+    round_section = cylinder(n_theta=72, n_z=2, length=1e-3, thin=2)
+    render_map(round_section, tmp_path / "round.png")
+    assert imread(tmp_path / "round.png").shape[:2] == (900, 1200)
