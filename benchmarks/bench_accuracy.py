@@ -9,7 +9,8 @@ float glass at 3.9 m/s (Table 2; angles 5-85 deg). For each time-step factor f_d
 impacts. "Richardson" combines two runs, 2 X(f/2) - X(f), which cancels the first-order error of the
 explicit scheme (its separation is detected to within one step) at the cost of both runs,
 cost(f) + cost(f/2). "adaptive" is the default integrator at each tolerance (its rows' f_dt column holds the
-tolerance). Cost is wall-clock seconds per impact on one thread, measured in this run: compare ratios only.
+tolerance). Cost is wall-clock seconds per impact on one thread, in calls of >= 20 ms (the case's impacts
+repeated), measured in this run: compare ratios only.
 
     python benchmarks/bench_accuracy.py [--reduced]
 """
@@ -57,12 +58,19 @@ def error(x, ref):
     return float(np.max(dev))
 
 
-def cost(model, d, v, a, min_time=0.2, repeat=3):
-    """Seconds per impact on one thread (best of ``repeat``)."""
+def cost(model, d, v, a, min_time=0.2, repeat=3, call_time=0.02):
+    """Seconds per impact on one thread (best of ``repeat``), with the case's impacts repeated so that one
+    ``impact_batch`` call lasts at least ``call_time``: the call's fixed cost (its Python checks and the thread
+    launch, ~0.3-0.5 ms) is then a few per cent of what is measured, as in a tracked cloud's large batches. On
+    the bare 7 or 15 impacts of a case it was most of the adaptive integrator's measured cost."""
     model.impact_batch(d, v[:1], a[:1])
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
+        t0 = time.perf_counter()
+        model.impact_batch(d, v, a)
+        repeats = max(1, math.ceil(call_time / max(time.perf_counter() - t0, 1e-9)))
+        v, a = np.tile(v, repeats), np.tile(a, repeats)
         best = math.inf
         for _ in range(repeat):
             n, t0 = 0, time.perf_counter()
