@@ -103,7 +103,7 @@ class Merger:
         self.chunks = 0
         self.n_impacts = 0
         self.kept: list[dict] | None = [] if keep else None
-        self.h5 = h5py.File(folder / "impacts.h5", "w")
+        self.h5 = h5py.File(folder / "impacts.h5", "w", rdcc_nbytes=0)  # whole chunks only (_Growing)
         for key, value in attrs.items():
             self.h5.attrs[key] = json.dumps(value) if isinstance(value, dict | list) else value
         self.h5.attrs["units"] = json.dumps(IMPACT_UNITS)
@@ -114,12 +114,12 @@ class Merger:
         from .engine import impact_table
 
         empty = impact_table(ImpactLog.concatenate([], flow.patch_names), [])
-        self.impacts = {k: _growing(g, k, np.asarray(empty[k]), unit) for k, unit in IMPACT_UNITS.items()}
+        self.impacts = {k: _Growing(g, k, np.asarray(empty[k]), unit) for k, unit in IMPACT_UNITS.items()}
         self.traj = None
         if engine.trajectories:
-            self.traj = h5py.File(folder / "trajectories.h5", "w")
+            self.traj = h5py.File(folder / "trajectories.h5", "w", rdcc_nbytes=0)
             t = self.traj.create_group("trajectories")
-            self.traj_ds = {k: _growing(t, k, np.zeros(shape, dtype), unit) for k, shape, dtype, unit in
+            self.traj_ds = {k: _Growing(t, k, np.zeros(shape, dtype), unit) for k, shape, dtype, unit in
                             (("particle", 0, np.int64, ""), ("time", 0, float, "s"), ("position", (0, 3), float, "m"),
                              ("diameter", 0, float, "m"))}
 
@@ -150,21 +150,26 @@ class Merger:
         self.steps += int(r["steps_total"])
         self.n_impacts += len(r["imp_particle"])
         for k, ds in self.impacts.items():
-            _append(ds, r[f"imp_{k}"])
+            ds.append(r[f"imp_{k}"])
         if self.traj is not None and "traj_particle" in r:
             pid = r["traj_particle"]
             for k, v in (("particle", pid), ("time", r["traj_time"]), ("position", r["traj_position"]),
                          ("diameter", self.diam[pid // self.count])):
-                _append(self.traj_ds[k], v)
+                self.traj_ds[k].append(v)
         if self.kept is not None:
             self.kept.append(r)
         self.chunks += 1
 
 
     def close(self) -> None:
-        for f in (self.h5, self.traj):
+        """Write the rows still held and close the files (again: nothing)."""
+        for f, growing in ((self.h5, self.impacts), (self.traj, getattr(self, "traj_ds", {}))):
             if f is not None and f.id.valid:
-                f.close()
+                try:
+                    for ds in growing.values():
+                        ds.flush()
+                finally:
+                    f.close()
 
     def deposition(self, mass_flow_rate, class_mass):
         """The deposition map (PolyData) from the tallies."""
@@ -176,19 +181,45 @@ class Merger:
                                     mass_flow_rate)
 
 
-def _growing(group, name, empty: np.ndarray, unit: str):
-    """A dataset that grows along its first axis (chunked, gzip: the stored values are exact)."""
-    shape = empty.shape
-    ds = group.create_dataset(name, shape=shape, maxshape=(None, *shape[1:]), dtype=empty.dtype,
-                              chunks=(65536, *shape[1:]), compression="gzip")
-    ds.attrs["units"] = unit
-    return ds
+#: rows of one HDF5 chunk of the growing datasets, and of the most rows an appender holds before writing them
+CHUNK_ROWS = 16384
 
 
-def _append(ds, values) -> None:
-    values = np.asarray(values)
-    if len(values) == 0:
-        return
-    n = ds.shape[0]
-    ds.resize(n + len(values), axis=0)
-    ds[n:] = values
+class _Growing:
+    """A dataset that grows along its first axis (chunked, gzip: the stored values are exact), written in whole
+    chunks: appended rows are held until they fill CHUNK_ROWS and written chunk-aligned, the rest at
+    :meth:`flush`. HDF5 then compresses each chunk once and never reads one back, so the file needs no chunk
+    cache (it is opened with rdcc_nbytes=0). Writing each run chunk's few hundred rows straight into the
+    dataset kept about one HDF5 chunk per dataset resident for every chunk filled (HDF5's chunk cache and the
+    C heap): RSS grew ~13.5 MB per 65,536 impacts, with the cloud, not the run chunk (+55 MB in a 1e7-particle
+    run). Held rows: at most CHUNK_ROWS per dataset (~3.4 MB for the 17 impact arrays)."""
+
+    def __init__(self, group, name, empty: np.ndarray, unit: str):
+        shape = empty.shape
+        self.ds = group.create_dataset(name, shape=shape, maxshape=(None, *shape[1:]), dtype=empty.dtype,
+                                       chunks=(CHUNK_ROWS, *shape[1:]), compression="gzip")
+        self.ds.attrs["units"] = unit
+        self.parts: list[np.ndarray] = []
+        self.held = 0
+
+    def append(self, values) -> None:
+        values = np.array(values, dtype=self.ds.dtype)  # a copy: the caller's arrays may change
+        if len(values) == 0:
+            return
+        self.parts.append(values)
+        self.held += len(values)
+        if self.held >= CHUNK_ROWS:
+            self._write(self.held // CHUNK_ROWS * CHUNK_ROWS)
+
+    def flush(self) -> None:
+        if self.held:
+            self._write(self.held)
+
+    def _write(self, rows: int) -> None:
+        held = np.concatenate(self.parts) if len(self.parts) > 1 else self.parts[0]
+        n = self.ds.shape[0]
+        self.ds.resize(n + rows, axis=0)
+        self.ds[n:] = held[:rows]
+        rest = held[rows:]
+        self.parts = [rest] if len(rest) else []
+        self.held = len(rest)
