@@ -1,6 +1,7 @@
 """Shared scene text for the coupling tests."""
 
 import re
+import signal
 from pathlib import Path
 
 CHANNEL = Path(__file__).resolve().parents[1] / "data" / "openfoam_channel"
@@ -42,3 +43,10 @@ def channel_scene(file=None, **keys) -> str:
     for key, value in keys.items():
         text = re.sub(rf"^{key} = .*$", f"{key} = {value}", text, count=1, flags=re.M)
     return text
+
+
+def sigint_as_on_a_terminal() -> None:
+    """preexec_fn of a run that the test stops with SIGINT: Ctrl-C's default disposition in the child. A shell
+    starts background jobs (``cmd &``, nohup, some CI runners) with SIGINT ignored, and the child inherits that:
+    Python then installs no KeyboardInterrupt handler and the signal does nothing."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

@@ -12,7 +12,7 @@ import pytest
 
 from coupling.outputs import recover
 
-from .conftest import channel_scene
+from .conftest import channel_scene, sigint_as_on_a_terminal
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -22,7 +22,8 @@ SCENE = channel_scene(diameters="[30e-6]", count=20, max_time=0.3)
 def run(scene, out, *extra, kill_at=None):
     env = {**os.environ, "BOUNCESTICK_KILL_AT": kill_at or ""}
     cmd = [sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--output", str(out), "--quiet", *extra]
-    return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+    return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300,
+                          preexec_fn=sigint_as_on_a_terminal)
 
 
 def products(out: Path) -> dict:

@@ -5,6 +5,7 @@ in place, and --resume then gives exactly the uninterrupted run's result; Ctrl-C
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -14,7 +15,7 @@ import numpy as np
 import pytest
 import pyvista as pv
 
-from .conftest import channel_scene
+from .conftest import channel_scene, sigint_as_on_a_terminal
 
 # three diameter classes of 10: three injection blocks, three chunks of --chunk-size 10
 SCENE = channel_scene(diameters="[20e-6, 30e-6, 40e-6]", count=10, max_time=0.3).replace(
@@ -26,7 +27,8 @@ def run(scene, out, *extra, kill_at=None):
     env = {**os.environ, "BOUNCESTICK_KILL_AT": kill_at or ""}
     cmd = [sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--output", str(out), "--quiet",
            "--chunk-size", "10", *extra]
-    return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+    return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300,
+                          preexec_fn=sigint_as_on_a_terminal)
 
 
 def result(out):
@@ -113,9 +115,14 @@ def test_kill_hook_is_honoured_only_under_pytest(monkeypatch):
     from coupling.outputs import _die_here_for_tests
 
     monkeypatch.setenv("BOUNCESTICK_KILL_AT", "somewhere:INT")
-    with pytest.raises(KeyboardInterrupt):
-        _die_here_for_tests("somewhere")
-        time.sleep(1)  # the signal is delivered between bytecodes: well before this ends
+    # Ctrl-C's handler even where pytest was started with SIGINT ignored (a background job: conftest)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            _die_here_for_tests("somewhere")
+            time.sleep(1)  # the signal is delivered between bytecodes: well before this ends
+    finally:
+        signal.signal(signal.SIGINT, previous)
     _die_here_for_tests("elsewhere")  # another point: nothing
     monkeypatch.delenv("PYTEST_CURRENT_TEST")
     _die_here_for_tests("somewhere")
