@@ -50,6 +50,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=200)
     ap.add_argument("--batch", type=int, default=2000)
+    ap.add_argument("--rounds", type=int, default=7, help="alternating rounds; the best of each is reported (the "
+                    "machine's speed drifts by up to 1.5x within seconds on a shared host)")
     args = ap.parse_args()
     model = ImpactModel.from_names("NH4", "molybdenum")
     verlet = model.with_(integrator="verlet", fdt=1e-4)
@@ -61,7 +63,7 @@ def main() -> None:
     n_v = max(args.batch // 200, 10)
     for angle in (CASE["angle"], 30.0):
         ta, tv = [], []
-        for _ in range(3):  # alternate, best of three each
+        for _ in range(args.rounds):  # alternate, best of the rounds each
             ta.append(time_batch(model, args.batch, 1, angle) / args.batch)
             tv.append(time_batch(verlet, n_v, 1, angle) / n_v)
         print(f"one core, batch, {angle:g} deg: adaptive {min(ta) * 1e6:.2f} us/impact, verlet {min(tv) * 1e6:.1f} "

@@ -211,10 +211,22 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
     """Resolve one impact with the adaptive integrator; the arguments and ``out`` are those of
     bouncestick.solver.resolve_impact, with the tolerance in pair[L.TOLERANCE]. History rows are written at
     every ``every``-th accepted step and at every event. Allocates the work arrays of :func:`integrate`."""
-    return integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, np.zeros(K.NC),
-                     np.zeros(K.NM, dtype=np.int64), np.empty(K.NY), np.zeros(K.NY), np.zeros(K.NA), np.zeros(K.NA),
-                     np.zeros(K.NA), np.empty((7, K.NY)), np.empty(K.NY), np.empty(K.NY), np.empty((1, K.NY)),
-                     np.empty(N_EV), np.empty(N_EV), np.empty(N_EV), np.empty(N_EV), np.empty(N_EV))
+    # the work arrays are views of two buffers: one allocation each instead of twenty (~1 us per impact)
+    w = np.zeros(K.NC + 5 * K.NY + 3 * K.NA + 7 * K.NY + 5 * N_EV)
+    md = np.zeros(K.NM, dtype=np.int64)
+    o = K.NC
+    c = w[:o]
+    sc, y, ytmp, ynew, dytmp = (w[o:o + K.NY], w[o + K.NY:o + 2 * K.NY], w[o + 2 * K.NY:o + 3 * K.NY],
+                                w[o + 3 * K.NY:o + 4 * K.NY], w[o + 4 * K.NY:o + 5 * K.NY].reshape((1, K.NY)))
+    o += 5 * K.NY
+    aux, aux_s, aux_m = w[o:o + K.NA], w[o + K.NA:o + 2 * K.NA], w[o + 2 * K.NA:o + 3 * K.NA]
+    o += 3 * K.NA
+    kk = w[o:o + 7 * K.NY].reshape((7, K.NY))
+    o += 7 * K.NY
+    g0, g1, gtmp, gmid, xm = (w[o:o + N_EV], w[o + N_EV:o + 2 * N_EV], w[o + 2 * N_EV:o + 3 * N_EV],
+                              w[o + 3 * N_EV:o + 4 * N_EV], w[o + 4 * N_EV:o + 5 * N_EV])
+    return integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md, sc, y, aux, aux_s, aux_m,
+                     kk, ytmp, ynew, dytmp, g0, g1, gtmp, gmid, xm)
 
 
 @njit(cache=True, _nrt=False)
@@ -253,7 +265,7 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
         md[K.PLASTIC] = 1
         c[K.P_Y] = p_y
         c[K.A_YIELD] = yield_contact_radius(radius, e_star, gamma, p_y)
-        c[K.A_CRIT] = (9.0 * math.pi * gamma * radius * radius / (8.0 * e_star)) ** (1.0 / 3.0)
+        c[K.A_CRIT] = np.cbrt(9.0 * math.pi * gamma * radius * radius / (8.0 * e_star))
         c[K.DELTA_YIELD] = jkr_overlap(c[K.A_YIELD], radius, e_star, gamma)
         c[K.FORCE_YIELD] = jkr_force(c[K.A_YIELD], radius, e_star, gamma)
     c[K.XI_CRIT] = pair[L.XI_RATIO] * radius
@@ -289,7 +301,7 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
     y[1] = -vn1
     y[2] = vt0
     y[3] = spin0
-    a0 = (2.0 * math.pi * gamma * radius * radius / e_star) ** (1.0 / 3.0) if gamma > 0.0 else 0.0
+    a0 = np.cbrt(2.0 * math.pi * gamma * radius * radius / e_star) if gamma > 0.0 else 0.0
     aux[K.S_GUESS] = math.sqrt(a0)
     if md[K.PLASTIC] == 1 and a0 > c[K.A_YIELD]:
         # yield below the snap-in radius (a soft particle): plastic from first touch, from (delta_y, F_y) along
@@ -385,6 +397,21 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
             rhs_cold(y, c, md, kk, 0, aux, -1.0)
             continue
         K.rhs(ynew, c, md, kk, 6, aux_s, s_cur + h if param == 1 else -1.0)
+        if param == 0 and not no_final and md[K.SHRINK] == 1 and y[1] > 0.0 and aux[K.A] > 0.0 and \
+                g0[EV_SEP] < 0.0 and -(ynew[0] - c[K.DELTA_P] + c[K.DELTA_SEP]) >= 0.0:
+            # separation ahead: the forces are singular in time at the branch end (a - a_end ~ sqrt(t_end - t)),
+            # smooth in s = sqrt(a); and the stages beyond it saw no physics. Redo this step as the final
+            # approach, in s from here to the branch end (events before it are located there). Tested before
+            # the error estimate, which the singularity inflates: time steps that cross the branch end are
+            # rejected again and again (7 of the 26 attempts of the paper's NH4 impact).
+            param = 1
+            h_time = h
+            s_cur = math.sqrt(aux[K.A])
+            s_end = c[K.S_END] if gamma > 0.0 else 0.0
+            h = 0.5 * (s_end - s_cur)  # in two steps: the whole interval in one is rejected (error ~16x)
+            rhs_cold(y, c, md, kk, 0, aux, s_cur)
+            g0[EV_SEP] = -1.0
+            continue
         err = 0.0
         for i in range(K.NY):
             e = 0.0
@@ -397,23 +424,13 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
             h *= max(0.2, 0.9 * err**-0.2) if err == err else 0.2
             retry = False
             continue
-        factor = min(5.0, max(0.2, 0.9 * err**-0.2)) if err > 0.0 else 5.0
+        # growth at most 5x a step (10x from the first step, whose size is a guess)
+        grow = 5.0 if steps > 0 else 10.0
+        factor = min(grow, max(0.2, 0.9 * err**-0.2)) if err > 0.0 else grow
         event_values(ynew, c, md, aux_s, gamma, g1)
         if param == 1:
             g1[EV_SEP] = -1.0  # the end of the s interval is the separation
         sep_ahead = param == 0 and g0[EV_SEP] < 0.0 and g1[EV_SEP] >= 0.0
-        if sep_ahead and not no_final and md[K.SHRINK] == 1 and y[1] > 0.0 and aux[K.A] > 0.0:
-            # separation ahead: the forces are singular in time at the branch end (a - a_end ~ sqrt(t_end - t)),
-            # smooth in s = sqrt(a); and the stages beyond it saw no physics. Redo this step as the final
-            # approach, in s from here to the branch end (events before it are located there).
-            param = 1
-            h_time = h
-            s_cur = math.sqrt(aux[K.A])
-            s_end = c[K.S_END] if gamma > 0.0 else 0.0
-            h = s_end - s_cur
-            rhs_cold(y, c, md, kk, 0, aux, s_cur)
-            g0[EV_SEP] = -1.0
-            continue
         first = -1
         x_first = 2.0
         x_sep = 2.0
@@ -525,6 +542,8 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
             if every > 0 and steps % every == 0:
                 rows = write_row(hist, rows, y[7], y, aux, radius)
             h *= factor
+            if param == 1 and s_cur + 1.25 * h <= s_end:
+                h = s_end - s_cur  # the next step ends at separation (stretched, rather than leave a sliver)
             continue
 
         # an event inside the step: move to it, switch the mode, restart from there

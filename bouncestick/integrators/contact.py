@@ -48,7 +48,7 @@ def overlap_slope(a, r_e, c_adh):
 @njit(cache=True)
 def branch_radius(delta_rel, r_e, c_adh, s_guess, s_end):
     """Contact radius on a JKR branch (kernels.normal.jkr_radius), continued as the end radius beyond the
-    branch end, where trial stages of a step that crosses separation may look (no Newton iterations there)."""
+    branch end, where trial stages of a step that crosses separation may look (no iterations there)."""
     if c_adh > 0.0:
         s2 = s_end * s_end
         if s2 * s2 / r_e - c_adh * s_end >= delta_rel:

@@ -14,13 +14,14 @@ exact form cannot drift. Only the plastic branch (eq 12) is integrated increment
 
 import math
 
+import numpy as np
 from numba import njit
 
 
 @njit(cache=True)
 def stable_branch_end(r_eff, c_adh):
     """s = sqrt(a) at the end of the stable JKR branch, where d(delta)/da = 0 (a^3 = pi Gamma R_e^2 / (8 E*))."""
-    return (0.25 * c_adh * r_eff) ** (1.0 / 3.0)
+    return np.cbrt(0.25 * c_adh * r_eff)  # cbrt: a libm call several times cheaper than pow
 
 
 @njit(cache=True)
@@ -28,22 +29,25 @@ def jkr_radius(delta_rel, r_eff, c_adh, s_guess, s_min):
     """Contact radius a on a JKR branch at relative overlap ``delta_rel``.
 
     Solves s^4/R_e - c s = delta_rel for s = sqrt(a), c = sqrt(2 pi Gamma / E*), on the stable
-    branch (s above the minimum of delta). Newton from the previous step's s: the function is
-    convex, so one or two iterations suffice. ``s_min`` is :func:`stable_branch_end`.
+    branch (s above the minimum of delta). Halley's method from the previous step's s (the function is
+    convex): one or two iterations from a guess within a few per cent. ``s_min`` is :func:`stable_branch_end`.
     Without adhesion (c = 0) it is Hertz, a = sqrt(R_e delta).
     """
     if c_adh == 0.0:
         return math.sqrt(r_eff * max(delta_rel, 0.0))
     s = max(s_guess, s_min * 1.000001)
+    inv_r = 1.0 / r_eff
     for _ in range(60):
         s2 = s * s
-        f = s2 * s2 / r_eff - c_adh * s - delta_rel
-        fp = 4.0 * s2 * s / r_eff - c_adh
-        s_new = s - f / fp
+        f = s2 * s2 * inv_r - c_adh * s - delta_rel
+        fp = 4.0 * s2 * s * inv_r - c_adh
+        den = 2.0 * fp * fp - 12.0 * f * s2 * inv_r
+        # Halley's step (cubic convergence, one division); Newton's where f f'' > 2 f'^2 (far above the root)
+        s_new = s - 2.0 * f * fp / den if den > 0.0 else s - f / fp
         if s_new < s_min:
             s_new = 0.5 * (s + s_min)
-        # quadratic convergence: a step below 1e-8 s leaves an error below ~1e-16 s
-        converged = abs(s_new - s) <= 1e-8 * s
+        # cubic convergence: a step below 1e-6 s leaves an error of order 1e-18 s
+        converged = abs(s_new - s) <= 1e-6 * s
         s = s_new
         if converged:
             break
@@ -67,7 +71,7 @@ def jkr_overlap(a, r_eff, e_star, gamma):
 def separation_overlap(r_eff, e_star, gamma):
     """delta_c: the stable (displacement-controlled) JKR branch ends at delta_rel = -delta_c,
     where F = -(5/9) F_c (Thornton & Ning 1998; Johnson 1985 eq 5.70)."""
-    return 0.75 * (math.pi**2 * gamma**2 * r_eff / e_star**2) ** (1.0 / 3.0)
+    return 0.75 * np.cbrt(math.pi**2 * gamma**2 * r_eff / e_star**2)
 
 
 @njit(cache=True)
@@ -135,7 +139,7 @@ def escape_work(a, r_eff, e_star, gamma):
     """
     b = math.sqrt(8.0 * math.pi * gamma * e_star)
     c = math.sqrt(2.0 * math.pi * gamma / e_star)
-    a_sep = (math.pi * gamma * r_eff * r_eff / (8.0 * e_star)) ** (1.0 / 3.0)
+    a_sep = np.cbrt(math.pi * gamma * r_eff * r_eff / (8.0 * e_star))
     k5 = 8.0 * e_star / (15.0 * r_eff * r_eff)
     k7 = 2.0 / 7.0 * (2.0 * e_star * c / (3.0 * r_eff) + 2.0 * b / r_eff)
     k2 = 0.25 * b * c
