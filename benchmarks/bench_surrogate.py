@@ -26,7 +26,8 @@ from bouncestick import ImpactModel
 from bouncestick.surrogate import DEFAULT_RESOLUTION, DEMSurrogate
 from bouncestick.surrogate_train import compare, random_impacts
 
-RESOLUTIONS = [(4, 6, 4, 1), (6, 10, 8, 1), DEFAULT_RESOLUTION, (14, 20, 16, 1), (10, 14, 12, 3), (10, 14, 12, 5)]
+RESOLUTIONS = [(4, 6, 4, 1), (6, 10, 8, 1), DEFAULT_RESOLUTION, (14, 20, 16, 1), (10, 14, 12, 3), (10, 14, 12, 5),
+               (10, 14, 12, 9), (10, 14, 12, 17)]
 RANGES = dict(diameter=(1e-6, 1e-5), speed=(0.5, 100.0), angle=(5.0, 90.0))
 
 
@@ -52,7 +53,8 @@ def main() -> None:
     if args.fdt:
         dem = dem.with_(fdt=args.fdt)
     dem.impact_batch([5e-6], [10.0], [45.0])
-    print(f"{args.pair}, DEM f_dt = {dem.fdt:g}; {args.test} random impacts over d {RANGES['diameter']} m, "
+    numerics = f"f_dt = {dem.fdt:g}" if dem.integrator == "verlet" else f"tolerance {dem.tolerance:g}"
+    print(f"{args.pair}, DEM {dem.integrator} ({numerics}); {args.test} random impacts over d {RANGES['diameter']} m, "
           f"V {RANGES['speed']} m/s, angle {RANGES['angle']} deg; load average {os.getloadavg()[0]:.1f} on "
           f"{os.cpu_count()} cores")
     sets = {}

@@ -44,8 +44,13 @@ from .surrogate_kernels import axis_arrays, evaluate
 #: default grid points: (ln d, threshold coordinate xi, angle, spin ratio); spin 1 = spin-free impacts only
 DEFAULT_RESOLUTION = (10, 14, 12, 1)
 OUT_OF_RANGE = ("error", "clamp")
-#: the base axes (in this order; the optional ones only when present) and their interpolation order
+#: the base axes (in this order; the optional ones only when present)
 AXIS_NAMES = ("ln_diameter", "angle", "spin_ratio", "temperature", "wall_temperature")
+#: interpolation order per base axis: cubic in ln d and angle; linear in the spin ratio, where the rebound
+#: has kinks (the stick/slide switch moves with the spin: a cubic overshoots them, and its 4-node stencil
+#: doubles the cost of an evaluation; bench_surrogate measures both), and in temperature (the properties are
+#: linear between their table nodes, which are the axis nodes)
+AXIS_ORDER = {"ln_diameter": 3, "angle": 3, "spin_ratio": 1, "temperature": 1, "wall_temperature": 1}
 
 
 class DEMSurrogate:
@@ -65,9 +70,7 @@ class DEMSurrogate:
         self.on_out_of_range = _policy(on_out_of_range)
         self.out_of_range = 0  # impacts clamped into the trained ranges so far
         names = list(self.axes)
-        # cubic in ln d, angle and spin ratio; linear in temperature (the properties are linear between
-        # their table nodes, which are the axis nodes)
-        self._axes_flat = axis_arrays([self.axes[k] for k in names], [1 if "temperature" in k else 3 for k in names])
+        self._axes_flat = axis_arrays([self.axes[k] for k in names], [AXIS_ORDER[k] for k in names])
         self._lens = self._axes_flat[2]
         self._xi_axis = axis_arrays([self.xi], [3])
         rows = [self.ranges[k] for k in ("diameter", "speed", "angle")]

@@ -94,13 +94,15 @@ def axis_arrays(axes, orders):
 
 
 @njit(cache=True, inline="always")
-def axis_weights(x, grid, start, n, inv_h, cstart, firsts, coef, w):
-    """Stencil of one axis at x (clamped to the axis): fills w[:4], returns the first node."""
+def axis_weights(x, grid, start, n, inv_h, cstart, firsts, coef, w, r):
+    """Stencil of one axis at x (clamped to the axis): fills w[r, :4], returns the first node. (A row index,
+    not a row view w[r]: each view is a reference-count increment and decrement, atomic, which took a fifth
+    of an evaluation.)"""
     if n == 1:
-        w[0] = 1.0
-        w[1] = 0.0
-        w[2] = 0.0
-        w[3] = 0.0
+        w[r, 0] = 1.0
+        w[r, 1] = 0.0
+        w[r, 2] = 0.0
+        w[r, 3] = 0.0
         return 0
     lo = grid[start]
     if inv_h > 0.0:  # uniform axis: the cell directly
@@ -120,7 +122,7 @@ def axis_weights(x, grid, start, n, inv_h, cstart, firsts, coef, w):
     t = min(max(t, 0.0), 1.0)
     c = cstart + i
     for q in range(4):
-        w[q] = coef[c, q, 0] + t * (coef[c, q, 1] + t * (coef[c, q, 2] + t * coef[c, q, 3]))
+        w[r, q] = coef[c, q, 0] + t * (coef[c, q, 1] + t * (coef[c, q, 2] + t * coef[c, q, 3]))
     return firsts[c]
 
 
@@ -147,7 +149,7 @@ def stencil_widths(lens, cstarts, coef):
     return widths
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def stencil_general(point, grid, starts, lens, inv_h, cstarts, firsts, coef, strides, widths, W, idx, wt):
     """Tensor-product stencil of a base point of any dimension: idx[:m], wt[:m], m = prod(widths) <= 4**nb."""
     nb = point.shape[0]
@@ -155,7 +157,7 @@ def stencil_general(point, grid, starts, lens, inv_h, cstarts, firsts, coef, str
     idx[0] = 0
     wt[0] = 1.0
     for j in range(nb):
-        f = axis_weights(point[j], grid, starts[j], lens[j], inv_h[j], cstarts[j], firsts, coef, W[j])
+        f = axis_weights(point[j], grid, starts[j], lens[j], inv_h[j], cstarts[j], firsts, coef, W, j)
         wj = widths[j]
         for e in range(m - 1, -1, -1):  # expand, last entries first: none is overwritten before it is read
             i0, w0 = idx[e], wt[e]
@@ -184,20 +186,27 @@ def evaluate(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cs
     (C order); xi_axis: :func:`axis_arrays` of xi alone; tables: (base nodes * n_xi, 3) rebound tables (C
     order, xi before the 3 quantities). out (n, 7): stuck, CoR_n, CoR_t, omega, V_n3, V_t3, ln V_c.
     """
-    n = d.shape[0]
     nb = lens.shape[0]
-    nt = temps.shape[1]
     strides = np.ones(nb, np.int64)
     for j in range(nb - 2, -1, -1):
         strides[j] = strides[j + 1] * lens[j + 1]
     xgrid, _, xlens, xinv_h, _, xfirsts, xcoef = xi_axis
-    nxi = xlens[0]
     widths = stencil_widths(lens, cstarts, coef)
-    idx = np.zeros(4**nb, np.int64)
-    wt = np.zeros(4**nb)
-    W = np.zeros((nb, 4))
-    wxi = np.zeros(4)
-    point = np.zeros(nb)
+    evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cstarts, firsts, coef, boundary,
+                  xgrid, xlens, xinv_h, xfirsts, xcoef, tables, out, flags, strides, widths,
+                  np.zeros(4**nb, np.int64), np.zeros(4**nb), np.zeros((nb, 4)), np.zeros((1, 4)), np.zeros(nb))
+
+
+@njit(cache=True, _nrt=False)
+def evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cstarts, firsts, coef, boundary,
+                  xgrid, xlens, xinv_h, xfirsts, xcoef, tables, out, flags, strides, widths, idx, wt, W, wxi, point):
+    """:func:`evaluate` in preallocated work arrays. Compiled without reference counting (_nrt=False: nothing
+    here allocates): the inlined stencil helpers' array arguments cost an atomic increment and decrement each,
+    a fifth of an evaluation."""
+    n = d.shape[0]
+    nb = lens.shape[0]
+    nt = temps.shape[1]
+    nxi = xlens[0]
     ln_top = math.log(bounds[1, 3])
     ln_hi_ratio = math.log(HI_RATIO)
     for i in range(n):
@@ -229,8 +238,8 @@ def evaluate(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cs
             point[2 + spin_axis + j] = _clamp(t, bounds[b, 2], bounds[b, 3])
         flags[i] = flag
         if nb == 2:  # the common case (spin-free, temperature-free): the 4 x 4 stencil directly
-            f0 = axis_weights(point[0], grid, 0, lens[0], inv_h[0], cstarts[0], firsts, coef, W[0])
-            f1 = axis_weights(point[1], grid, starts[1], lens[1], inv_h[1], cstarts[1], firsts, coef, W[1])
+            f0 = axis_weights(point[0], grid, 0, lens[0], inv_h[0], cstarts[0], firsts, coef, W, 0)
+            f1 = axis_weights(point[1], grid, starts[1], lens[1], inv_h[1], cstarts[1], firsts, coef, W, 1)
             m = 0
             for p in range(4):
                 row = _node(f0, p, lens[0]) * strides[0]
@@ -238,6 +247,21 @@ def evaluate(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cs
                     idx[m] = row + _node(f1, q, lens[1])
                     wt[m] = W[0, p] * W[1, q]
                     m += 1
+        elif nb == 3:  # one more axis (spin or a temperature): its stencil of widths[2] nodes directly
+            f0 = axis_weights(point[0], grid, 0, lens[0], inv_h[0], cstarts[0], firsts, coef, W, 0)
+            f1 = axis_weights(point[1], grid, starts[1], lens[1], inv_h[1], cstarts[1], firsts, coef, W, 1)
+            f2 = axis_weights(point[2], grid, starts[2], lens[2], inv_h[2], cstarts[2], firsts, coef, W, 2)
+            w2 = widths[2]
+            m = 0
+            for p in range(4):
+                row = _node(f0, p, lens[0]) * strides[0]
+                for q in range(4):
+                    row1 = row + _node(f1, q, lens[1]) * strides[1]
+                    wpq = W[0, p] * W[1, q]
+                    for u in range(w2):
+                        idx[m] = row1 + _node(f2, u, lens[2])
+                        wt[m] = wpq * W[2, u]
+                        m += 1
         else:
             m = stencil_general(point, grid, starts, lens, inv_h, cstarts, firsts, coef, strides, widths, W, idx,
                                 wt)
@@ -254,7 +278,7 @@ def evaluate(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cs
             continue
         span = max(ln_top - ln_vc, ln_hi_ratio)
         xi = math.sqrt(min((lnv - ln_vc) / span, 1.0))
-        fx = axis_weights(xi, xgrid, 0, nxi, xinv_h[0], 0, xfirsts, xcoef, wxi)
+        fx = axis_weights(xi, xgrid, 0, nxi, xinv_h[0], 0, xfirsts, xcoef, wxi, 0)
         c0, c1, c2, c3 = _node(fx, 0, nxi), _node(fx, 1, nxi), _node(fx, 2, nxi), _node(fx, 3, nxi)
         cn = 0.0
         vt = 0.0
@@ -262,7 +286,7 @@ def evaluate(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cs
         for e in range(m):
             w = wt[e]
             r = idx[e] * nxi
-            w0, w1, w2, w3 = w * wxi[0], w * wxi[1], w * wxi[2], w * wxi[3]
+            w0, w1, w2, w3 = w * wxi[0, 0], w * wxi[0, 1], w * wxi[0, 2], w * wxi[0, 3]
             cn += w0 * tables[r + c0, 0] + w1 * tables[r + c1, 0] + w2 * tables[r + c2, 0] + w3 * tables[r + c3, 0]
             vt += w0 * tables[r + c0, 1] + w1 * tables[r + c1, 1] + w2 * tables[r + c2, 1] + w3 * tables[r + c3, 1]
             om += w0 * tables[r + c0, 2] + w1 * tables[r + c1, 2] + w2 * tables[r + c2, 2] + w3 * tables[r + c3, 2]

@@ -132,9 +132,12 @@ def make_wall_model(table: dict, scene: Scene, name: str, max_speed: float = 100
             if table["surrogate_file"] is not None:  # trained for this pair and these settings, else an error
                 plugin = DEMSurrogate.load(table["surrogate_file"], expect=plugin, on_out_of_range=policy)
             else:
+                n = list(table["surrogate_resolution"])
+                if not scene.physics["magnus"]:
+                    n[3] = 1  # the particles carry no spin (it is tracked with Magnus only): a spin-free table
                 plugin = DEMSurrogate.train(plugin, diameter=(min(d) / 1.01, max(d) * 1.01),
                                             speed=(1e-3 * max_speed, 1.5 * max_speed), angle=(1.0, 90.0),
-                                            n=table["surrogate_resolution"], check=0, on_out_of_range=policy)
+                                            n=tuple(n), check=0, on_out_of_range=policy)
     else:
         import inspect
 

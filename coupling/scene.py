@@ -152,7 +152,7 @@ WALL_COMMON = {
     "roughness": Key(dict, None, _roughness),  # { angle_std_deg = ... }: stochastic impact angle (roughness.py)
     "without": Key(list, [], list_of_str),
     # dem_surrogate (bouncestick/surrogate.py): grid points in ln d, speed, angle, spin ratio; or a trained table
-    "surrogate_resolution": Key(list, [10, 14, 12, 3], lambda v: None if len(v) == 4 and all(
+    "surrogate_resolution": Key(list, [10, 14, 12, 9], lambda v: None if len(v) == 4 and all(
         isinstance(k, int) and not isinstance(k, bool) and k >= 2 for k in v[:3]) and isinstance(v[3], int)
         and not isinstance(v[3], bool) and v[3] >= 1 else "must be 4 integers, >= 2 (>= 1 for the spin ratio)"),
     "surrogate_file": Key(str, None),  # HDF5 from `bouncestick surrogate train` (relative to the scene file)

@@ -69,3 +69,20 @@ def test_surrogate_file_needs_the_surrogate_model(tmp_path, stagnation_flow):  #
     path = write_scene(tmp_path, stagnation_flow, WALL + '\nsurrogate_out_of_range = "ignore"')
     with pytest.raises(SceneError, match="surrogate_out_of_range"):
         load_scene(path)
+
+
+@pytest.mark.parametrize("magnus", [False, True])
+def test_a_trained_table_has_a_spin_axis_only_where_particles_spin(tmp_path, stagnation_flow, magnus):  # noqa: F811
+    """The particles carry spin only with [physics] magnus = true: without it the table trained at start-up
+    is spin-free (a spin axis would only cost evaluation time), whatever the resolution's spin count."""
+    from coupling.run import make_wall_model
+
+    path = write_scene(tmp_path, stagnation_flow, 'model = "dem_surrogate"\nmaterial = "alumina"\n'
+                                                  'surrogate_resolution = [2, 3, 2, 3]')
+    if magnus:
+        path.write_text(path.read_text().replace("slip_correction = false", "slip_correction = false\nmagnus = true"))
+    scene = load_scene(path)
+    assert scene.physics["magnus"] is magnus
+    wall = make_wall_model(scene.wall, scene, "wall", max_speed=5.0)
+    assert isinstance(wall.plugin, DEMSurrogate)
+    assert ("spin_ratio" in wall.plugin.axes) is magnus
