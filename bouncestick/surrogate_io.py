@@ -23,7 +23,8 @@ import numpy as np
 from .errors import InputError
 from .materials import Material, Pair, Table
 
-FORMAT = "bouncestick-dem-surrogate/1"
+#: /2: the spin ratio axis is interpolated linearly (surrogate.AXIS_ORDER); a /1 table was measured cubic
+FORMAT = "bouncestick-dem-surrogate/2"
 
 
 def _version() -> str:
