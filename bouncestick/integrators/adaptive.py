@@ -33,6 +33,7 @@ from ..kernels.normal import (
     jkr_overlap,
     plastic_stiffness,
     separation_overlap,
+    separation_radius,
     stable_branch_end,
     yield_contact_radius,
 )
@@ -278,6 +279,7 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
     md[K.FRIC] = 1 if mu > 0.0 and tangential else 0
     c[K.S_END_R] = stable_branch_end(radius, c_adh)
     c[K.R_EFF] = radius
+    c[K.A_SEP] = separation_radius(radius, e_star, gamma)
     c[K.S_END] = c[K.S_END_R]
     c[K.DELTA_SEP] = separation_overlap(radius, e_star, gamma)
 
@@ -421,12 +423,13 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
             if e > err:
                 err = e
         if not (err <= 1.0):
-            h *= max(0.2, 0.9 * err**-0.2) if err == err else 0.2
+            h *= max(0.2, 0.9 * math.exp(-0.2 * math.log(err))) if err == err else 0.2
             retry = False
             continue
         # growth at most 5x a step (10x from the first step, whose size is a guess)
         grow = 5.0 if steps > 0 else 10.0
-        factor = min(grow, max(0.2, 0.9 * err**-0.2)) if err > 0.0 else grow
+        # err^(-1/5) as exp(-log(err) / 5): two libm calls cheaper than one pow
+        factor = min(grow, max(0.2, 0.9 * math.exp(-0.2 * math.log(err)))) if err > 0.0 else grow
         event_values(ynew, c, md, aux_s, gamma, g1)
         if param == 1:
             g1[EV_SEP] = -1.0  # the end of the s interval is the separation
@@ -564,6 +567,7 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
             md[K.BRANCH] = 1
             y[6] = aux[K.FN]
             c[K.R_EFF] = radius
+            c[K.A_SEP] = separation_radius(radius, e_star, gamma)
         elif first == EV_TURN_OUT:
             moving_out = True
             if md[K.BRANCH] == 1:
@@ -571,6 +575,7 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
                 c[K.FN_STAR] = y[6]
                 r_eff = flattened_radius(radius, 4.0 * e_star * a**3 / (3.0 * radius), y[6], pull_off)
                 c[K.R_EFF] = r_eff
+                c[K.A_SEP] = separation_radius(r_eff, e_star, gamma)
                 c[K.DELTA_P] = y[0] - jkr_overlap(a, r_eff, e_star, gamma)
                 c[K.DELTA_SEP] = separation_overlap(r_eff, e_star, gamma)
                 c[K.S_END] = stable_branch_end(r_eff, c_adh)
@@ -596,6 +601,7 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
             md[K.BRANCH] = 1
             y[6] = aux[K.FN]
             c[K.R_EFF] = radius
+            c[K.A_SEP] = separation_radius(radius, e_star, gamma)
             c[K.S_END] = c[K.S_END_R]
         elif first == EV_FRIC:
             if md[K.SLIP] == 1:

@@ -137,9 +137,21 @@ def escape_work(a, r_eff, e_star, gamma):
     A particle whose normal kinetic energy is below -escape_work can never separate: damping, friction
     and rolling only remove energy (the capture criterion, docs/physics.md).
     """
+    return escape_work_to(a, r_eff, e_star, gamma, separation_radius(r_eff, e_star, gamma))
+
+
+@njit(cache=True)
+def separation_radius(r_eff, e_star, gamma):
+    """Contact radius at the end of the stable JKR branch of radius R_e: a_sep^3 = pi Gamma R_e^2 / (8 E*)."""
+    return np.cbrt(math.pi * gamma * r_eff * r_eff / (8.0 * e_star))
+
+
+@njit(cache=True)
+def escape_work_to(a, r_eff, e_star, gamma, a_sep):
+    """:func:`escape_work` with the branch's separation radius given (:func:`separation_radius`; a cube root
+    per call otherwise, in a function evaluated at every step of the adaptive integrator)."""
     b = math.sqrt(8.0 * math.pi * gamma * e_star)
     c = math.sqrt(2.0 * math.pi * gamma / e_star)
-    a_sep = np.cbrt(math.pi * gamma * r_eff * r_eff / (8.0 * e_star))
     k5 = 8.0 * e_star / (15.0 * r_eff * r_eff)
     k7 = 2.0 / 7.0 * (2.0 * e_star * c / (3.0 * r_eff) + 2.0 * b / r_eff)
     k2 = 0.25 * b * c
