@@ -46,7 +46,7 @@ def main(reduced: bool = False, outdir=None) -> dict:
     err = {(r["case"], r["scheme"], r["fdt"]): r["error"] for r in rows}
     cases = sorted({r["case"] for r in rows})
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.3))
-    for case, color in zip(cases, ("tab:blue", "tab:orange"), strict=False):
+    for k, (case, color) in enumerate(zip(cases, ("tab:blue", "tab:orange"), strict=False)):
         for scheme, ls in (("verlet", "o-"), ("richardson", "s--"), ("adaptive", "^:")):
             fs = sorted({r["fdt"] for r in rows if r["scheme"] == scheme and r["case"] == case}, reverse=True)
             ax1.loglog(
@@ -68,13 +68,16 @@ def main(reduced: bool = False, outdir=None) -> dict:
                 )
         for tol in (1e-3, 3e-6, 1e-7):
             if (case, "adaptive", tol) in cost:
+                # the two cases' adaptive points sit side by side: one case labelled on the left, one on the right
+                left = k % 2 == 1
                 ax1.annotate(f"tol {tol:.0e}", (cost[(case, "adaptive", tol)] * 1e3, err[(case, "adaptive", tol)]),
-                             fontsize=7, textcoords="offset points", xytext=(3, -9))
+                             fontsize=7, color=color, textcoords="offset points", xytext=(-5 if left else 5, -3),
+                             ha="right" if left else "left")
     ax1.axhline(TOLERANCE, color="grey", lw=0.7, ls=":")
     ax1.set(
         xlabel="run time per impact, ms (1 thread)",
         ylabel=f"max error vs f_dt = {ref_fdt:g}",
-        title=f"recommended f_dt = {f_rec:g} (worst error {e_rec:.1e})",
+        title=f"adaptive (default) against Verlet\nVerlet's recommended f_dt = {f_rec:g} (error {e_rec:.1e})",
     )
     ax1.legend(fontsize=7)
     ax2.semilogx(fdts, [abs(vs[f] / vs_ref - 1) + 1e-12 for f in fdts], "o-")
