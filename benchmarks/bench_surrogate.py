@@ -70,6 +70,7 @@ def main() -> None:
     dem_rate = rate(lambda: dem.impact_batch(d[:k], v[:k], a[:k]), k, repeat=1)
     numba.set_num_threads(threads)
     big = random_impacts(10**6, {**RANGES, "spin_ratio": (0.0, 0.0)}, seed=5)[:3]
+    big_spin = random_impacts(10**6, {**RANGES, "spin_ratio": (-1.0, 1.0)}, seed=5)[:4]  # for spinning tables
     print(f"DEM: {dem_rate:,.0f} impacts/s on one thread ({1e6 / dem_rate:.1f} us per impact)")
     print(f"{'grid':>16} {'DEM runs':>9} {'train s':>8} {'impacts/s':>11} {'vs DEM':>8} {'stick≠':>7} "
           f"{'CoR_n p95/p99/max':>20} {'Vt3/V p95':>10} {'ΩR/V p95':>9}")
@@ -78,8 +79,9 @@ def main() -> None:
         fast = DEMSurrogate.train(dem, n=n, check=0, **RANGES)
         dd, vv, aa, ss, ref = sets[spin]
         c = compare(fast.impact_batch(dd, vv, aa, ss), ref, dd, vv)
-        fast.impact_batch(*(x[:10] for x in big))
-        r = rate(lambda f=fast: f.impact_batch(*big), 10**6)
+        inputs = big_spin if spin else big  # a spinning table timed on spinning impacts
+        fast.impact_batch(*(x[:10] for x in inputs))
+        r = rate(lambda f=fast, x=inputs: f.impact_batch(*x), 10**6)
         print(f"{str(n):>16} {fast.info['dem_evaluations']:>9} {fast.info['train_seconds']:>8.1f} {r:>11,.0f} "
               f"{r / dem_rate:>7,.0f}x {c['disagreement']:>7.2%} {c['cor_n_p95']:>6.4f}/{c['cor_n_p99']:.4f}/"
               f"{c['cor_n_max']:.3f} {c['vt_ratio_p95']:>10.4f} {c['spin_ratio_p95']:>9.4f}")

@@ -268,7 +268,9 @@ def evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_
         g = 0.0
         for e in range(m):
             g += wt[e] * boundary[idx[e]]
-        ln_vc = g - math.log(math.sin(math.radians(ai)))
+        th_c = math.radians(ai)
+        sin_c = math.sin(th_c)
+        ln_vc = g - math.log(sin_c)
         out[i, 6] = ln_vc
         lnv = math.log(vi)
         if lnv < ln_vc:
@@ -292,11 +294,15 @@ def evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_
             om += w0 * tables[r + c0, 2] + w1 * tables[r + c1, 2] + w2 * tables[r + c2, 2] + w3 * tables[r + c3, 2]
         cn = max(cn, 0.0)
         # the impact as given (d, V, angle, not clamped) scales the tabulated ratios
-        th = math.radians(a[i])
+        if a[i] == ai:  # not clamped: the same angle (one sine and one conversion fewer)
+            th, sin_th = th_c, sin_c
+        else:
+            th = math.radians(a[i])
+            sin_th = math.sin(th)
         vt0 = v[i] * math.cos(th) if a[i] < 90.0 else 0.0
         out[i, 0] = 0.0
         out[i, 1] = cn
         out[i, 2] = vt * v[i] / vt0 if vt0 > 1e-12 * v[i] else 0.0
         out[i, 3] = om * v[i] / (0.5 * d[i])
-        out[i, 4] = cn * v[i] * math.sin(th)
+        out[i, 4] = cn * v[i] * sin_th
         out[i, 5] = vt * v[i]
