@@ -634,6 +634,8 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
         if every > 0:
             rows = write_row(hist, rows, y[7], y, aux, radius)
         h *= factor
+        if param == 1 and s_cur + 1.25 * h <= s_end:
+            h = s_end - s_cur  # as after a step without event: no sliver before separation
 
     t = y[7]
     out[5] = t
