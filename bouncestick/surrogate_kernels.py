@@ -251,14 +251,14 @@ def evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_
             f0 = axis_weights(point[0], grid, 0, lens[0], inv_h[0], cstarts[0], firsts, coef, W, 0)
             f1 = axis_weights(point[1], grid, starts[1], lens[1], inv_h[1], cstarts[1], firsts, coef, W, 1)
             f2 = axis_weights(point[2], grid, starts[2], lens[2], inv_h[2], cstarts[2], firsts, coef, W, 2)
-            w2 = widths[2]
+            width2 = widths[2]
             m = 0
             for p in range(4):
                 row = _node(f0, p, lens[0]) * strides[0]
                 for q in range(4):
                     row1 = row + _node(f1, q, lens[1]) * strides[1]
                     wpq = W[0, p] * W[1, q]
-                    for u in range(w2):
+                    for u in range(width2):
                         idx[m] = row1 + _node(f2, u, lens[2])
                         wt[m] = wpq * W[2, u]
                         m += 1

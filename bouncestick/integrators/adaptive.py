@@ -212,7 +212,8 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
     """Resolve one impact with the adaptive integrator; the arguments and ``out`` are those of
     bouncestick.solver.resolve_impact, with the tolerance in pair[L.TOLERANCE]. History rows are written at
     every ``every``-th accepted step and at every event. Allocates the work arrays of :func:`integrate`."""
-    # the work arrays are views of two buffers: one allocation each instead of twenty (~1 us per impact)
+    # the work arrays are views of two buffers: two allocations instead of twenty (allocating and freeing them
+    # were ~3 % of an NH4 impact in perf)
     w = np.zeros(K.NC + 5 * K.NY + 3 * K.NA + 7 * K.NY + 5 * N_EV)
     md = np.zeros(K.NM, dtype=np.int64)
     o = K.NC
