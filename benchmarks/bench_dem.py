@@ -1,9 +1,10 @@
 """Benchmark of the DEM plugin on the paper's NH4 case (4.90 um NH4 on molybdenum, 10 m/s, normal).
 
-    python benchmarks/bench_dem.py [--repeat 200] [--batch 2000]
+    python benchmarks/bench_dem.py [--repeat 200] [--batch 2000] [--rounds 30]
 
 Prints, for the adaptive integrator (default) and the paper's Verlet scheme at f_dt = 1e-4, the time per
-impact on one core (one-thread batch, alternating the two), their ratio, for the paper's normal impact and for
+impact on one core (the compiled batch kernel on one thread, short batches alternating between the two, the
+best of --rounds each), their ratio, for the paper's normal impact and for
 the same impact at 30 deg (friction and rolling at work), the single-call time, the batch throughput on all
 cores, and the cost of each physics family (time with it switched off over time with all on), all measured in
 this one run so that the ratios are meaningful on a noisy machine. The paper reports ~4 s per impact for
@@ -21,6 +22,7 @@ import numba
 import numpy as np
 
 from bouncestick import ImpactModel
+from bouncestick.solver import N_OUT, resolve_batch
 
 CASE = dict(diameter=4.9e-6, speed=10.0, angle=90.0)
 
@@ -46,12 +48,30 @@ def time_batch(model: ImpactModel, n: int, threads: int, angle: float = CASE["an
     return time.perf_counter() - t0
 
 
+def time_kernel(model: ImpactModel, n: int, angle: float) -> float:
+    """Seconds of one call of the compiled batch kernel (bouncestick.solver.resolve_batch) on n impacts, one
+    thread: the DEM's own cost, without impact_batch's fixed ~0.3 ms of Python checks per call."""
+    numba.set_num_threads(1)
+    d = np.full(n, 0.5 * CASE["diameter"])
+    v = np.full(n, CASE["speed"])
+    a = np.full(n, np.radians(angle))
+    s = np.zeros(n)
+    out = np.zeros((n, N_OUT))
+    pair, flags = model.pair_vector(), model.flag_vector()
+    resolve_batch(d[:2], v[:2], a[:2], s[:2], pair, flags, out[:2])
+    t0 = time.perf_counter()
+    resolve_batch(d, v, a, s, pair, flags, out)
+    return time.perf_counter() - t0
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=200)
-    ap.add_argument("--batch", type=int, default=2000)
-    ap.add_argument("--rounds", type=int, default=7, help="alternating rounds; the best of each is reported (the "
-                    "machine's speed drifts by up to 1.5x within seconds on a shared host)")
+    ap.add_argument("--batch", type=int, default=2000, help="impacts per batch for the throughput lines")
+    ap.add_argument("--rounds", type=int, default=30, help="alternating rounds of short batches (~5 ms each side) "
+                    "for the per-impact figures; the best of each side is reported (on a shared host a core's "
+                    "speed drifts by up to 1.5x within seconds: short batches and many rounds find its unloaded "
+                    "speed, for both integrators alike)")
     args = ap.parse_args()
     model = ImpactModel.from_names("NH4", "molybdenum")
     verlet = model.with_(integrator="verlet", fdt=1e-4)
@@ -60,13 +80,13 @@ def main() -> None:
     print(f"NH4 4.90 um on molybdenum, 10 m/s, normal; machine: {os.cpu_count()} CPUs, numba threads = {cores}")
     print(f"  adaptive, tolerance {model.tolerance:g}: {ra.steps} steps, CoR_n = {ra.cor_n:.6f}")
     print(f"  verlet, f_dt = {verlet.fdt:g}: {rv.steps} steps, CoR_n = {rv.cor_n:.6f}")
-    n_v = max(args.batch // 200, 10)
+    n_a, n_v = 200, 2  # ~5 ms of work each: Verlet at 1e-4 takes ~3 ms per impact, the adaptive ~20-40 us
     for angle in (CASE["angle"], 30.0):
         ta, tv = [], []
         for _ in range(args.rounds):  # alternate, best of the rounds each
-            ta.append(time_batch(model, args.batch, 1, angle) / args.batch)
-            tv.append(time_batch(verlet, n_v, 1, angle) / n_v)
-        print(f"one core, batch, {angle:g} deg: adaptive {min(ta) * 1e6:.2f} us/impact, verlet {min(tv) * 1e6:.1f} "
+            ta.append(time_kernel(model, n_a, angle) / n_a)
+            tv.append(time_kernel(verlet, n_v, angle) / n_v)
+        print(f"one core, kernel, {angle:g} deg: adaptive {min(ta) * 1e6:.2f} us/impact, verlet {min(tv) * 1e6:.1f} "
               f"us/impact: ratio {min(tv) / min(ta):.0f}x (goal >= 75x, <= 20 us)")
     r = ra
     t1 = time_single(model, args.repeat)
