@@ -33,7 +33,6 @@ from ..kernels.normal import (
     jkr_overlap,
     plastic_stiffness,
     separation_overlap,
-    separation_radius,
     stable_branch_end,
     yield_contact_radius,
 )
@@ -280,7 +279,6 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
     md[K.FRIC] = 1 if mu > 0.0 and tangential else 0
     c[K.S_END_R] = stable_branch_end(radius, c_adh)
     c[K.R_EFF] = radius
-    c[K.A_SEP] = separation_radius(radius, e_star, gamma)
     c[K.S_END] = c[K.S_END_R]
     c[K.DELTA_SEP] = separation_overlap(radius, e_star, gamma)
 
@@ -568,7 +566,6 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
             md[K.BRANCH] = 1
             y[6] = aux[K.FN]
             c[K.R_EFF] = radius
-            c[K.A_SEP] = separation_radius(radius, e_star, gamma)
         elif first == EV_TURN_OUT:
             moving_out = True
             if md[K.BRANCH] == 1:
@@ -576,7 +573,6 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
                 c[K.FN_STAR] = y[6]
                 r_eff = flattened_radius(radius, 4.0 * e_star * a**3 / (3.0 * radius), y[6], pull_off)
                 c[K.R_EFF] = r_eff
-                c[K.A_SEP] = separation_radius(r_eff, e_star, gamma)
                 c[K.DELTA_P] = y[0] - jkr_overlap(a, r_eff, e_star, gamma)
                 c[K.DELTA_SEP] = separation_overlap(r_eff, e_star, gamma)
                 c[K.S_END] = stable_branch_end(r_eff, c_adh)
@@ -602,7 +598,6 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
             md[K.BRANCH] = 1
             y[6] = aux[K.FN]
             c[K.R_EFF] = radius
-            c[K.A_SEP] = separation_radius(radius, e_star, gamma)
             c[K.S_END] = c[K.S_END_R]
         elif first == EV_FRIC:
             if md[K.SLIP] == 1:

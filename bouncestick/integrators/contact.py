@@ -29,8 +29,7 @@ R, MASS, INERTIA, E_STAR, GAMMA, PULL_OFF, C_ADH, ALPHA, MU, G_STAR = 0, 1, 2, 3
 P_Y, A_YIELD, A_CRIT, XI_CRIT, A_ZERO, S_END_R = 10, 11, 12, 13, 14, 15
 R_EFF, DELTA_P, S_END, DELTA_SEP, DELTA_STAR, FN_STAR, SIGMA, DELTA_YIELD, FORCE_YIELD, N_SIGN, F_SCALE = (
     16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26)
-A_SEP = 27  # separation radius of the R_EFF branch (kernels.normal.separation_radius), set with R_EFF
-NC = 28
+NC = 27
 # integer modes (md)
 BRANCH, SLIP, CLAMP, SHRINK, FRIC, ROLL, PLASTIC = 0, 1, 2, 3, 4, 5, 6
 NM = 7
@@ -162,4 +161,5 @@ def capture_value(y, c, md, aux):
     if md[BRANCH] == 1:
         r_unload = flattened_radius(c[R], 4.0 * c[E_STAR] * a**3 / (3.0 * c[R]), aux[FN], c[PULL_OFF])
         return -(0.5 * c[MASS] * y[1] * y[1] + escape_work(a, r_unload, c[E_STAR], c[GAMMA]))
-    return -(0.5 * c[MASS] * y[1] * y[1] + escape_work_to(a, c[R_EFF], c[E_STAR], c[GAMMA], c[A_SEP]))
+    # the separation radius of the R_EFF branch is S_END^2 (S_END = sqrt(a) at the branch end, set with R_EFF)
+    return -(0.5 * c[MASS] * y[1] * y[1] + escape_work_to(a, c[R_EFF], c[E_STAR], c[GAMMA], c[S_END] * c[S_END]))

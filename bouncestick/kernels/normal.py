@@ -21,7 +21,7 @@ from numba import njit
 @njit(cache=True)
 def stable_branch_end(r_eff, c_adh):
     """s = sqrt(a) at the end of the stable JKR branch, where d(delta)/da = 0 (a^3 = pi Gamma R_e^2 / (8 E*))."""
-    return np.cbrt(0.25 * c_adh * r_eff)  # cbrt: a libm call several times cheaper than pow
+    return np.cbrt(0.25 * c_adh * r_eff)  # libm's cube root, rather than pow with an inexact 1/3
 
 
 @njit(cache=True)
@@ -137,19 +137,13 @@ def escape_work(a, r_eff, e_star, gamma):
     A particle whose normal kinetic energy is below -escape_work can never separate: damping, friction
     and rolling only remove energy (the capture criterion, docs/physics.md).
     """
-    return escape_work_to(a, r_eff, e_star, gamma, separation_radius(r_eff, e_star, gamma))
-
-
-@njit(cache=True)
-def separation_radius(r_eff, e_star, gamma):
-    """Contact radius at the end of the stable JKR branch of radius R_e: a_sep^3 = pi Gamma R_e^2 / (8 E*)."""
-    return np.cbrt(math.pi * gamma * r_eff * r_eff / (8.0 * e_star))
+    return escape_work_to(a, r_eff, e_star, gamma, np.cbrt(math.pi * gamma * r_eff * r_eff / (8.0 * e_star)))
 
 
 @njit(cache=True)
 def escape_work_to(a, r_eff, e_star, gamma, a_sep):
-    """:func:`escape_work` with the branch's separation radius given (:func:`separation_radius`; a cube root
-    per call otherwise, in a function evaluated at every step of the adaptive integrator)."""
+    """:func:`escape_work` with the branch's separation radius a_sep given (= :func:`stable_branch_end`
+    squared, which a caller that integrates along the branch already has: no cube root per call)."""
     b = math.sqrt(8.0 * math.pi * gamma * e_star)
     c = math.sqrt(2.0 * math.pi * gamma / e_star)
     k5 = 8.0 * e_star / (15.0 * r_eff * r_eff)
