@@ -9,8 +9,9 @@ disagreement, and |error| percentiles of CoR_n, V_t3 / V and Omega R / V over im
 The row with spin ratio points > 1 is tested on spinning impacts (|Omega0 R / V| <= 1).
 
 Speed: impacts/s of ``impact_batch`` on one thread for both (numba set to 1 thread for the DEM; the
-surrogate's kernel is serial), as CPU time of this process (the machine may be shared), on 1e6 impacts for
-the surrogate; the ratio is the figure to quote.
+surrogate's kernel is serial), as CPU time of this process (the machine may be shared): for the surrogate the
+best of 20 calls on 2e5 impacts (short calls, so that a slow spell of the host spoils only some of them); the
+ratio is the figure to quote.
 """
 
 from __future__ import annotations
@@ -69,8 +70,9 @@ def main() -> None:
     numba.set_num_threads(1)
     dem_rate = rate(lambda: dem.impact_batch(d[:k], v[:k], a[:k]), k, repeat=1)
     numba.set_num_threads(threads)
-    big = random_impacts(10**6, {**RANGES, "spin_ratio": (0.0, 0.0)}, seed=5)[:3]
-    big_spin = random_impacts(10**6, {**RANGES, "spin_ratio": (-1.0, 1.0)}, seed=5)[:4]  # for spinning tables
+    nbig = 2 * 10**5
+    big = random_impacts(nbig, {**RANGES, "spin_ratio": (0.0, 0.0)}, seed=5)[:3]
+    big_spin = random_impacts(nbig, {**RANGES, "spin_ratio": (-1.0, 1.0)}, seed=5)[:4]  # for spinning tables
     print(f"DEM: {dem_rate:,.0f} impacts/s on one thread ({1e6 / dem_rate:.1f} us per impact)")
     print(f"{'grid':>16} {'DEM runs':>9} {'train s':>8} {'impacts/s':>11} {'vs DEM':>8} {'stick≠':>7} "
           f"{'CoR_n p95/p99/max':>20} {'Vt3/V p95':>10} {'ΩR/V p95':>9}")
@@ -81,7 +83,7 @@ def main() -> None:
         c = compare(fast.impact_batch(dd, vv, aa, ss), ref, dd, vv)
         inputs = big_spin if spin else big  # a spinning table timed on spinning impacts
         fast.impact_batch(*(x[:10] for x in inputs))
-        r = rate(lambda f=fast, x=inputs: f.impact_batch(*x), 10**6)
+        r = rate(lambda f=fast, x=inputs: f.impact_batch(*x), nbig, repeat=20)
         print(f"{str(n):>16} {fast.info['dem_evaluations']:>9} {fast.info['train_seconds']:>8.1f} {r:>11,.0f} "
               f"{r / dem_rate:>7,.0f}x {c['disagreement']:>7.2%} {c['cor_n_p95']:>6.4f}/{c['cor_n_p99']:.4f}/"
               f"{c['cor_n_max']:.3f} {c['vt_ratio_p95']:>10.4f} {c['spin_ratio_p95']:>9.4f}")

@@ -39,7 +39,7 @@ from . import surrogate_train as T
 from .errors import InputError
 from .kernels.layout import OUTCOMES
 from .model import RESULT_KEYS, ImpactModel, ImpactResult, validate_impact_arrays
-from .surrogate_kernels import axis_arrays, evaluate
+from .surrogate_kernels import axis_arrays, evaluate, padded_tables
 
 #: default grid points: (ln d, threshold coordinate xi, angle, spin ratio); spin 1 = spin-free impacts only
 DEFAULT_RESOLUTION = (10, 14, 12, 1)
@@ -81,7 +81,7 @@ class DEMSurrogate:
         pad = 1e-9 * np.maximum(rows[:, 1] - rows[:, 0], np.abs(rows[:, 1]) * 1e-3)
         self._bounds = np.column_stack([rows[:, 0] - pad, rows[:, 1] + pad, rows])
         self._boundary_flat = self.boundary.ravel()
-        self._tables_flat = np.ascontiguousarray(self.tables.reshape(3, -1).T)  # (nodes * n_xi, 3)
+        self._tables_flat = padded_tables(self.tables)
         expect = (*self._lens, len(self.xi))
         if self.boundary.shape != tuple(self._lens) or self.tables.shape != (3, *expect):
             raise InputError(f"surrogate tables of shape {self.boundary.shape}, {self.tables.shape} do not fit "

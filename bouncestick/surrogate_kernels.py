@@ -93,6 +93,13 @@ def axis_arrays(axes, orders):
     return grid, starts, lens, inv_h, cstarts, firsts, coef
 
 
+def padded_tables(tables: np.ndarray) -> np.ndarray:
+    """The kernels' rebound tables: (3, base nodes..., n_xi) as one flat array, node-major (xi, then the 3
+    quantities, vary fastest), followed by 3 xi rows of zeros that a stencil past the last node reads."""
+    rows = np.asarray(tables, float).reshape(3, -1).T
+    return np.concatenate([rows.ravel(), np.zeros(9)])
+
+
 @njit(cache=True, inline="always")
 def axis_weights(x, grid, start, n, inv_h, cstart, firsts, coef, w, r):
     """Stencil of one axis at x (clamped to the axis): fills w[r, :4], returns the first node. (A row index,
@@ -183,8 +190,8 @@ def evaluate(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cs
     range (min, max, min, max); an input outside the first is clamped into the second and flagged in
     flags[i]: bits 0-3 d, V, angle, spin ratio (without a spin axis: a nonzero spin, then taken as 0),
     bit 4 + j temperature j. grid ... coef: the base axes (:func:`axis_arrays`); boundary: g per base node
-    (C order); xi_axis: :func:`axis_arrays` of xi alone; tables: (base nodes * n_xi, 3) rebound tables (C
-    order, xi before the 3 quantities). out (n, 7): stuck, CoR_n, CoR_t, omega, V_n3, V_t3, ln V_c.
+    (C order); xi_axis: :func:`axis_arrays` of xi alone; tables: the rebound tables as
+    :func:`padded_tables` gives them. out (n, 7): stuck, CoR_n, CoR_t, omega, V_n3, V_t3, ln V_c.
     """
     nb = lens.shape[0]
     strides = np.ones(nb, np.int64)
@@ -197,12 +204,15 @@ def evaluate(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cs
                   np.zeros(4**nb, np.int64), np.zeros(4**nb), np.zeros((nb, 4)), np.zeros((1, 4)), np.zeros(nb))
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, fastmath={"contract"})
 def evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cstarts, firsts, coef, boundary,
                   xgrid, xlens, xinv_h, xfirsts, xcoef, tables, out, flags, strides, widths, idx, wt, W, wxi, point):
     """:func:`evaluate` in preallocated work arrays. Compiled without reference counting (_nrt=False: nothing
     here allocates): the inlined stencil helpers' array arguments cost an atomic increment and decrement each,
-    a fifth of an evaluation."""
+    a fifth of an evaluation. fastmath "contract" only: a * b + c may become one fused multiply-add (rounded
+    once, so no less accurate); without it LLVM emits no FMA at all. With the 12-accumulator table sum below,
+    measured in one process against the loop before it (3 accumulators, no FMA): 0.7-0.8x the time, with and
+    without a spin axis. Reassociation ("reassoc") was slower (1.15-1.3x) and float32 tables too (1.1x)."""
     n = d.shape[0]
     nb = lens.shape[0]
     nt = temps.shape[1]
@@ -281,17 +291,30 @@ def evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_
         span = max(ln_top - ln_vc, ln_hi_ratio)
         xi = math.sqrt(min((lnv - ln_vc) / span, 1.0))
         fx = axis_weights(xi, xgrid, 0, nxi, xinv_h[0], 0, xfirsts, xcoef, wxi, 0)
-        c0, c1, c2, c3 = _node(fx, 0, nxi), _node(fx, 1, nxi), _node(fx, 2, nxi), _node(fx, 3, nxi)
-        cn = 0.0
-        vt = 0.0
-        om = 0.0
+        # the 4 xi nodes x 3 quantities of a base node are 12 contiguous values (tables is padded by 3 xi rows,
+        # so a stencil past the last node reads zeros, with zero weight): sum them over the base stencil in 12
+        # independent accumulators (no chain of dependent adds through one sum), then weight by xi once
+        off = 3 * fx
+        t0 = t1 = t2 = t3 = t4 = t5 = t6 = t7 = t8 = t9 = t10 = t11 = 0.0
         for e in range(m):
             w = wt[e]
-            r = idx[e] * nxi
-            w0, w1, w2, w3 = w * wxi[0, 0], w * wxi[0, 1], w * wxi[0, 2], w * wxi[0, 3]
-            cn += w0 * tables[r + c0, 0] + w1 * tables[r + c1, 0] + w2 * tables[r + c2, 0] + w3 * tables[r + c3, 0]
-            vt += w0 * tables[r + c0, 1] + w1 * tables[r + c1, 1] + w2 * tables[r + c2, 1] + w3 * tables[r + c3, 1]
-            om += w0 * tables[r + c0, 2] + w1 * tables[r + c1, 2] + w2 * tables[r + c2, 2] + w3 * tables[r + c3, 2]
+            tb = tables[3 * nxi * idx[e] + off:]  # a view: constant indices into it need no wraparound test
+            t0 += w * tb[0]
+            t1 += w * tb[1]
+            t2 += w * tb[2]
+            t3 += w * tb[3]
+            t4 += w * tb[4]
+            t5 += w * tb[5]
+            t6 += w * tb[6]
+            t7 += w * tb[7]
+            t8 += w * tb[8]
+            t9 += w * tb[9]
+            t10 += w * tb[10]
+            t11 += w * tb[11]
+        x0, x1, x2, x3 = wxi[0, 0], wxi[0, 1], wxi[0, 2], wxi[0, 3]
+        cn = x0 * t0 + x1 * t3 + x2 * t6 + x3 * t9
+        vt = x0 * t1 + x1 * t4 + x2 * t7 + x3 * t10
+        om = x0 * t2 + x1 * t5 + x2 * t8 + x3 * t11
         cn = max(cn, 0.0)
         # the impact as given (d, V, angle, not clamped) scales the tabulated ratios
         if a[i] == ai:  # not clamped: the same angle (one sine and one conversion fewer)
