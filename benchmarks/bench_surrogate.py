@@ -6,7 +6,9 @@ The DEM (default settings unless --fdt) is run on random impacts over the issue'
 m/s, 5-90 deg, uniform in ln d, ln V, angle); each surrogate resolution (grid points in ln d, the threshold
 coordinate xi, angle, spin ratio) is trained on the same DEM (all cores) and compared with it: stick/bounce
 disagreement, and |error| percentiles of CoR_n, V_t3 / V and Omega R / V over impacts where both rebound.
-The row with spin ratio points > 1 is tested on spinning impacts (|Omega0 R / V| <= 1).
+The row with spin ratio points > 1 is tested on spinning impacts (|Omega0 R / V| <= 1). Two more rows: a pair
+with temperature tables (hot_ard/alumina, particle temperature 1100-1200 K, a third or fourth base axis), on
+impacts at random temperatures.
 
 Speed: impacts/s of ``impact_batch`` on one thread for both (numba set to 1 thread for the DEM; the
 surrogate's kernel is serial), as CPU time of this process (the machine may be shared): for the surrogate the
@@ -86,6 +88,27 @@ def main() -> None:
         r = rate(lambda f=fast, x=inputs: f.impact_batch(*x), nbig, repeat=20)
         print(f"{str(n):>16} {fast.info['dem_evaluations']:>9} {fast.info['train_seconds']:>8.1f} {r:>11,.0f} "
               f"{r / dem_rate:>7,.0f}x {c['disagreement']:>7.2%} {c['cor_n_p95']:>6.4f}/{c['cor_n_p99']:.4f}/"
+              f"{c['cor_n_max']:.3f} {c['vt_ratio_p95']:>10.4f} {c['spin_ratio_p95']:>9.4f}")
+    if args.quick:
+        return
+    hot = ImpactModel.from_names("hot_ard", "alumina")
+    print(f"hot_ard/alumina (temperature tables), DEM {hot.integrator}, particle temperature 1100-1200 K:")
+    rng = np.random.default_rng(7)
+    for n in (DEFAULT_RESOLUTION, (10, 14, 12, 9)):
+        spin = n[3] > 1
+        fast = DEMSurrogate.train(hot, n=n, check=0, temperature=(1100.0, 1200.0), **RANGES)
+        dd, vv, aa, ss, _ = random_impacts(args.test, {**RANGES, "spin_ratio": (-1.0, 1.0) if spin else (0.0, 0.0)},
+                                           seed=99)
+        tt = rng.uniform(1100.0, 1200.0, args.test)
+        c = compare(fast.impact_batch(dd, vv, aa, ss, temperature=tt), hot.impact_batch(dd, vv, aa, ss, temperature=tt),
+                    dd, vv)
+        inputs = big_spin if spin else (*big, 0.0)
+        tbig = rng.uniform(1100.0, 1200.0, nbig)
+        fast.impact_batch(*(x[:10] if np.ndim(x) else x for x in inputs), temperature=tbig[:10])
+        r = rate(lambda f=fast, x=inputs, t=tbig: f.impact_batch(*x, temperature=t), nbig, repeat=20)
+        label = f"{n} x T[{len(fast.axes['temperature'])}]"
+        print(f"{label:>16} {fast.info['dem_evaluations']:>9} {fast.info['train_seconds']:>8.1f} {r:>11,.0f} "
+              f"{'':>8} {c['disagreement']:>7.2%} {c['cor_n_p95']:>6.4f}/{c['cor_n_p99']:.4f}/"
               f"{c['cor_n_max']:.3f} {c['vt_ratio_p95']:>10.4f} {c['spin_ratio_p95']:>9.4f}")
 
 

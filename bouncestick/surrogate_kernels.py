@@ -157,25 +157,6 @@ def stencil_widths(lens, cstarts, coef):
 
 
 @njit(cache=True, inline="always")
-def stencil_general(point, grid, starts, lens, inv_h, cstarts, firsts, coef, strides, widths, W, idx, wt):
-    """Tensor-product stencil of a base point of any dimension: idx[:m], wt[:m], m = prod(widths) <= 4**nb."""
-    nb = point.shape[0]
-    m = 1
-    idx[0] = 0
-    wt[0] = 1.0
-    for j in range(nb):
-        f = axis_weights(point[j], grid, starts[j], lens[j], inv_h[j], cstarts[j], firsts, coef, W, j)
-        wj = widths[j]
-        for e in range(m - 1, -1, -1):  # expand, last entries first: none is overwritten before it is read
-            i0, w0 = idx[e], wt[e]
-            for c in range(wj - 1, -1, -1):
-                idx[e * wj + c] = i0 + _node(f, c, lens[j]) * strides[j]
-                wt[e * wj + c] = w0 * W[j, c]
-        m *= wj
-    return m
-
-
-@njit(cache=True, inline="always")
 def _clamp(x, lo, hi):
     return lo if x < lo else (hi if x > hi else x)
 
@@ -201,12 +182,14 @@ def evaluate(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cs
     widths = stencil_widths(lens, cstarts, coef)
     evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cstarts, firsts, coef, boundary,
                   xgrid, xlens, xinv_h, xfirsts, xcoef, tables, out, flags, strides, widths,
-                  np.zeros(4**nb, np.int64), np.zeros(4**nb), np.zeros((nb, 4)), np.zeros((1, 4)), np.zeros(nb))
+                  np.zeros(4**nb, np.int64), np.zeros(4**nb), np.zeros((nb, 4)), np.zeros((1, 4)), np.zeros(nb),
+                  np.zeros(4 ** (nb - 2), np.int64), np.zeros(4 ** (nb - 2)))
 
 
 @njit(cache=True, _nrt=False, fastmath={"contract"})
 def evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_h, cstarts, firsts, coef, boundary,
-                  xgrid, xlens, xinv_h, xfirsts, xcoef, tables, out, flags, strides, widths, idx, wt, W, wxi, point):
+                  xgrid, xlens, xinv_h, xfirsts, xcoef, tables, out, flags, strides, widths, idx, wt, W, wxi, point,
+                  xo, xw):
     """:func:`evaluate` in preallocated work arrays. Compiled without reference counting (_nrt=False: nothing
     here allocates): the inlined stencil helpers' array arguments cost an atomic increment and decrement each,
     a fifth of an evaluation. fastmath "contract" only: a * b + c may become one fused multiply-add (rounded
@@ -272,9 +255,31 @@ def evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_
                         idx[m] = row1 + _node(f2, u, lens[2])
                         wt[m] = wpq * W[2, u]
                         m += 1
-        else:
-            m = stencil_general(point, grid, starts, lens, inv_h, cstarts, firsts, coef, strides, widths, W, idx,
-                                wt)
+        else:  # two or three extra axes (spin ratio, temperatures; linear): 4 x 4 x their combinations
+            f0 = axis_weights(point[0], grid, 0, lens[0], inv_h[0], cstarts[0], firsts, coef, W, 0)
+            f1 = axis_weights(point[1], grid, starts[1], lens[1], inv_h[1], cstarts[1], firsts, coef, W, 1)
+            mc = 1  # the extra axes' combinations: offsets xo[:mc] and weights xw[:mc]
+            xo[0] = 0
+            xw[0] = 1.0
+            for j in range(2, nb):
+                fj = axis_weights(point[j], grid, starts[j], lens[j], inv_h[j], cstarts[j], firsts, coef, W, j)
+                wj = widths[j]
+                for e in range(mc - 1, -1, -1):  # expand, last entries first: none is overwritten before read
+                    o0, w0 = xo[e], xw[e]
+                    for c in range(wj - 1, -1, -1):
+                        xo[e * wj + c] = o0 + _node(fj, c, lens[j]) * strides[j]
+                        xw[e * wj + c] = w0 * W[j, c]
+                mc *= wj
+            m = 0
+            for p in range(4):
+                row = _node(f0, p, lens[0]) * strides[0]
+                for q in range(4):
+                    row1 = row + _node(f1, q, lens[1]) * strides[1]
+                    wpq = W[0, p] * W[1, q]
+                    for c in range(mc):
+                        idx[m] = row1 + xo[c]
+                        wt[m] = wpq * xw[c]
+                        m += 1
         g = 0.0
         for e in range(m):
             g += wt[e] * boundary[idx[e]]

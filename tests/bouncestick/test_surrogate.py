@@ -171,6 +171,35 @@ def test_temperature_axis_from_the_materials_tables():
     assert np.any(np.abs(cold["cor_n"] - got["cor_n"]) > 1e-3)  # the axis matters
 
 
+def test_spin_and_temperature_axes_exact_at_nodes_and_linear_between():
+    """Four base axes (ln d, angle, spin ratio, temperature: the kernel's path for more than one extra axis):
+    the capture-speed surface is the trained one at every node, and linear in the spin ratio and in the
+    temperature between their nodes."""
+    hot = ImpactModel.from_names("hot_ard", "alumina").with_(integrator="verlet", fdt=2e-2)
+    s = DEMSurrogate.train(hot, diameter=(5e-6, 2e-5), speed=(1.0, 30.0), angle=(30.0, 90.0), n=(2, 4, 2, 3),
+                           temperature=(1100.0, 1150.0), check=0)
+    assert list(s.axes) == ["ln_diameter", "angle", "spin_ratio", "temperature"]
+    grids = np.meshgrid(*(s.axes[k] for k in s.axes), indexing="ij")
+    ld, a, sr, t = (x.ravel() for x in grids)
+    d = np.exp(ld)
+    vc = s.capture_speed(d, a, sr, temperature=t)
+    np.testing.assert_allclose(vc * np.sin(np.radians(a)), np.exp(s.boundary.ravel()), rtol=1e-12)
+    g = s.boundary  # (d, angle, spin, T)
+    tm = 0.5 * (s.axes["temperature"][0] + s.axes["temperature"][1])
+    sm = 0.25 * s.axes["spin_ratio"][0] + 0.75 * s.axes["spin_ratio"][1]
+    d2, a2 = np.exp(s.axes["ln_diameter"][1]), s.axes["angle"][0]
+    got = math.log(s.capture_speed(d2, a2, sm, temperature=tm)[0] * math.sin(math.radians(a2)))
+    want = 0.5 * (0.25 * (g[1, 0, 0, 0] + g[1, 0, 0, 1]) + 0.75 * (g[1, 0, 1, 0] + g[1, 0, 1, 1]))
+    assert got == pytest.approx(want, rel=1e-12)
+    # impacts through the whole kernel: stuck just below the capture speed, rebound just above it
+    ok = (vc > 1.01) & (vc < 29.0)
+    assert ok.sum() >= 6
+    for f, stuck in ((0.99, True), (1.01, False)):
+        v = f * vc[ok]
+        r = s.impact_batch(d[ok], v, a[ok], sr[ok] * v / (0.5 * d[ok]), temperature=t[ok])
+        assert (r["stuck"] == stuck).all() and np.isfinite(r["cor_n"]).all()
+
+
 def test_bad_training_input(dem):
     for kw, match in ((dict(speed=(10.0, 1.0)), "speed"), (dict(angle=(5.0, 95.0)), "angle"),
                       (dict(n=(1, 4, 4, 1)), "resolution"), (dict(n=(4, 4)), "resolution"),
