@@ -28,7 +28,8 @@ Timed, alternating OpenFOAM and bouncestick round by round: the whole process (w
 wait4), and the loop each reports: OpenFOAM from its "Starting time loop" line to "End" (timestamps of its
 output lines as they arrive), bouncestick the tracking (push and wall model) from the start-up benchmark's timers
 (benchmarks/bench_startup.py, which runs ``bouncestick run`` with timers around the driver's steps).
-bouncestick runs warm: numba's kernels and the prepared mesh are cached (a first run is timed separately).
+bouncestick runs warm, as after the README's install command: numba's kernels, the prepared mesh and the modules'
+Python bytecode are cached (a first run is timed separately).
 Capture (stuck / injected) per diameter is compared with its binomial standard error.
 """
 
@@ -354,6 +355,9 @@ def main():
     cache_dir = work / "bouncestick-cache"
     print(f"work folder {work}", flush=True)
     perm, U = build_mesh(work / "template")
+    from bouncestick_cli.compile import compile_bytecode
+
+    compile_bytecode()  # as the install step (`bouncestick compile`) does: the modules' bytecode exists
     rng = np.random.default_rng(args.seed)
     report = []
     for total in args.parcels:

@@ -113,6 +113,10 @@ def main() -> None:
     if args.child:
         child(args)
         return
+    sys.path.insert(0, str(ROOT))
+    from bouncestick_cli.compile import compile_bytecode
+
+    compile_bytecode()  # as the install step (`bouncestick compile`) does: the modules' bytecode exists
     cache = tempfile.mkdtemp(prefix="bench_startup_cache_")
     env = {"BOUNCESTICK_CACHE_DIR": cache}
     pictures = not args.no_pictures

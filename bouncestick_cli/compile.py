@@ -6,7 +6,10 @@ command calls it): it runs SCENE (default: the shipped case, ``cases/cylinder_cr
 particles per diameter into a temporary folder, without pictures, while a second process compiles the DEM's batch
 kernel (:mod:`bouncestick.warmup`), and waits for both. Numba writes the machine code to its on-disk cache
 (``__pycache__`` beside the sources, or ``$NUMBA_CACHE_DIR``), from which later runs load it in about a second.
-The run also fills the cache of prepared meshes (tracking.cache) for SCENE's flow.
+The run also fills the cache of prepared meshes (tracking.cache) for SCENE's flow. Last, the project's Python
+modules are compiled to bytecode (:func:`compile_bytecode`), so that a run does not compile them from source where
+Python is told not to write bytecode itself (``PYTHONDONTWRITEBYTECODE``, common in container images: 0.2-0.3 s of
+every run's start-up otherwise).
 
 What a run compiles depends only on the physics it switches on (turbulent dispersion, heat, Brownian motion,
 roughness and the surrogate have kernels of their own): give your own scene to compile those too. Compiling again
@@ -20,6 +23,7 @@ True
 from __future__ import annotations
 
 import argparse
+import compileall
 import sys
 import tempfile
 import threading
@@ -30,6 +34,8 @@ from bouncestick.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_SCENE = ROOT / "cases" / "cylinder_crossflow" / "scene.toml"
+#: the packages whose modules a run imports
+PACKAGES = ("bouncestick", "tracking", "coupling", "bouncestick_cli")
 
 
 def add_command(sub) -> None:
@@ -93,6 +99,19 @@ def compile_for(scene_path: Path, stream=sys.stderr) -> float:
     return time.perf_counter() - t0
 
 
+def compile_bytecode(folders=None) -> bool:
+    """Write the bytecode (``__pycache__/*.pyc``) of every module under the folders (default: the project's
+    packages), as Python's import would on first use, but also where it is told not to (sys.dont_write_bytecode):
+    the import still reads bytecode that exists. Checked against the source's time stamp and size on every
+    import, so it is never stale; safe to delete. Returns False if a folder could not be written (nothing else
+    fails: the import then compiles from source, as before)."""
+    folders = [ROOT / name for name in PACKAGES] if folders is None else folders
+    ok = True
+    for folder in folders:
+        ok &= bool(compileall.compile_dir(str(folder), quiet=2))
+    return ok
+
+
 def cmd_compile(args) -> int:
     scene = Path(args.scene) if args.scene else DEFAULT_SCENE
     if not scene.is_file():
@@ -101,4 +120,7 @@ def cmd_compile(args) -> int:
                          "compile SCENE.toml)"))
     seconds = compile_for(scene)
     print(f"kernels ready in {seconds:.0f} s; a run now loads them from numba's cache")
+    if not compile_bytecode():
+        print("note: the Python bytecode of some modules could not be written (read-only folder?); runs compile "
+              "them from source at start-up")
     return 0

@@ -27,6 +27,37 @@ def test_compile_with_warm_kernels_loads_them_and_says_so():
     assert "kernels ready in" in r.stdout
 
 
+def test_compile_writes_bytecode_where_python_is_told_not_to(tmp_path):
+    """PYTHONDONTWRITEBYTECODE=1 (as in many container images): an import compiles the source every run and
+    writes nothing; after compile_bytecode the import reads the bytecode it wrote."""
+    from bouncestick_cli.compile import PACKAGES, compile_bytecode
+
+    pkg = tmp_path / "pkg_bc"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("X = 1\n")
+    (pkg / "mod.py").write_text("Y = 2\n")
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1", PYTHONPATH=str(tmp_path))
+    probe = [sys.executable, "-c", "import pkg_bc.mod, sys; print(pkg_bc.mod.__cached__)"]
+    subprocess.run(probe, check=True, env=env, capture_output=True)
+    assert not (pkg / "__pycache__").exists()  # Python wrote nothing itself
+    assert compile_bytecode([pkg])
+    cached = sorted(p.name.split(".")[0] for p in (pkg / "__pycache__").glob("*.pyc"))
+    assert cached == ["__init__", "mod"]
+    # a stale file is not used: the import checks the source's time stamp and size
+    (pkg / "mod.py").write_text("Y = 3  # changed\n")
+    out = subprocess.run([sys.executable, "-c", "import pkg_bc.mod; print(pkg_bc.mod.Y)"], check=True, env=env,
+                         capture_output=True, text=True).stdout
+    assert out.strip() == "3"
+    # the packages compiled are those the project installs (pyproject's packages.find, without subpackages)
+    import tomllib
+
+    import setuptools
+
+    include = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]["find"]["include"]
+    installed = {p.split(".")[0] for p in setuptools.find_packages(str(ROOT), include=include)}
+    assert set(PACKAGES) == installed
+
+
 @pytest.mark.parametrize("arg, words", [("nowhere.toml", "scene file not found: nowhere.toml")])
 def test_compile_of_a_missing_scene_is_one_line(arg, words):
     r = cli("compile", arg)
