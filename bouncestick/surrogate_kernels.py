@@ -230,9 +230,10 @@ def evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_
                 flag |= 1 << (4 + j)
             point[2 + spin_axis + j] = _clamp(t, bounds[b, 2], bounds[b, 3])
         flags[i] = flag
+        # the 4 x 4 stencil in (ln d, angle), times the extra axes' nodes where there are any
+        f0 = axis_weights(point[0], grid, 0, lens[0], inv_h[0], cstarts[0], firsts, coef, W, 0)
+        f1 = axis_weights(point[1], grid, starts[1], lens[1], inv_h[1], cstarts[1], firsts, coef, W, 1)
         if nb == 2:  # the common case (spin-free, temperature-free): the 4 x 4 stencil directly
-            f0 = axis_weights(point[0], grid, 0, lens[0], inv_h[0], cstarts[0], firsts, coef, W, 0)
-            f1 = axis_weights(point[1], grid, starts[1], lens[1], inv_h[1], cstarts[1], firsts, coef, W, 1)
             m = 0
             for p in range(4):
                 row = _node(f0, p, lens[0]) * strides[0]
@@ -241,8 +242,6 @@ def evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_
                     wt[m] = W[0, p] * W[1, q]
                     m += 1
         elif nb == 3:  # one more axis (spin or a temperature): its stencil of widths[2] nodes directly
-            f0 = axis_weights(point[0], grid, 0, lens[0], inv_h[0], cstarts[0], firsts, coef, W, 0)
-            f1 = axis_weights(point[1], grid, starts[1], lens[1], inv_h[1], cstarts[1], firsts, coef, W, 1)
             f2 = axis_weights(point[2], grid, starts[2], lens[2], inv_h[2], cstarts[2], firsts, coef, W, 2)
             width2 = widths[2]
             m = 0
@@ -256,8 +255,6 @@ def evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_
                         wt[m] = wpq * W[2, u]
                         m += 1
         else:  # two or three extra axes (spin ratio, temperatures; linear): 4 x 4 x their combinations
-            f0 = axis_weights(point[0], grid, 0, lens[0], inv_h[0], cstarts[0], firsts, coef, W, 0)
-            f1 = axis_weights(point[1], grid, starts[1], lens[1], inv_h[1], cstarts[1], firsts, coef, W, 1)
             mc = 1  # the extra axes' combinations: offsets xo[:mc] and weights xw[:mc]
             xo[0] = 0
             xw[0] = 1.0
