@@ -44,6 +44,11 @@ def test_out_of_range_impacts_are_counted_or_stop_the_run(tmp_path, stagnation_f
     train_for(path, speed=(3.0, 5.0))  # the impacts here are slower
     res = run_scene(load_scene(path), progress=None)
     assert res.summary["impacts_outside_validity_range"] == res.summary["impacts"] > 0
+    assert main(["run", str(path), "--quiet", "--output", str(tmp_path / "clamped")]) == 0
+    warn = [ln for ln in capsys.readouterr().err.splitlines() if "warning" in ln]
+    n = res.summary["impacts"]
+    assert warn == [f"bouncestick: warning: {n} wall impacts were outside a DEM surrogate's trained range (clamped "
+                    "into it and counted; [wall] surrogate_out_of_range)"]  # not the DEM's validity range
     path = write_scene(tmp_path, stagnation_flow, WALL + '\nsurrogate_out_of_range = "error"')
     assert main(["run", str(path), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
