@@ -241,7 +241,9 @@ def evaluate_into(d, v, a, s, temps, spin_axis, bounds, grid, starts, lens, inv_
                     idx[m] = row + _node(f1, q, lens[1])
                     wt[m] = W[0, p] * W[1, q]
                     m += 1
-        elif nb == 3:  # one more axis (spin or a temperature): its stencil of widths[2] nodes directly
+        elif nb == 3:  # one more axis (spin or a temperature): its stencil of widths[2] nodes directly. Three
+            # branches, not one loop over the extra axes' combinations: in one process, one loop took 1.21x the
+            # time without extra axes, 1.04x with one and 1.16x with two
             f2 = axis_weights(point[2], grid, starts[2], lens[2], inv_h[2], cstarts[2], firsts, coef, W, 2)
             width2 = widths[2]
             m = 0

@@ -47,15 +47,22 @@ def cmd_run(args) -> int:
     print(f"wall impacts {s['impacts']}" + (f" ({rate:,.0f} per s through the wall model)" if rate else ""))
     print(f"wall time {s['wall_time_s']:.1f} s; results in {result.output_dir}")
     if s["impacts_outside_validity_range"]:
-        models = {scene.wall["model"], *(w["model"] for w in scene.wall.get("patches", {}).values())}
-        where = ("a DEM surrogate's trained range (clamped into it and counted; [wall] surrogate_out_of_range)"
-                 if models == {"dem_surrogate"} else "the DEM's validity range (docs/physics.md, Validity range)"
-                 if "dem_surrogate" not in models else "the DEM's validity range or a DEM surrogate's trained range")
-        print(f"bouncestick: warning: {s['impacts_outside_validity_range']} wall impacts were outside {where}",
-              file=sys.stderr)
+        print(f"bouncestick: warning: {s['impacts_outside_validity_range']} wall impacts were outside "
+              f"{_counted_range(scene.wall)}", file=sys.stderr)
     if _standalone():
         _leave(0)
     return 0
+
+
+def _counted_range(wall) -> str:
+    """What the counted impacts were outside of: a surrogate wall counts impacts clamped into its trained range,
+    a DEM wall impacts outside the DEM's validity range."""
+    models = {wall["model"], *(w["model"] for w in wall.get("patches", {}).values())}
+    surrogate = "a DEM surrogate's trained range (clamped into it and counted; [wall] surrogate_out_of_range)"
+    dem = "the DEM's validity range (docs/physics.md, Validity range)"
+    if "dem_surrogate" not in models:
+        return dem
+    return surrogate if models == {"dem_surrogate"} else f"{dem} or {surrogate}"
 
 
 def _profiled_run(scene, args, t_imports, t_scene):

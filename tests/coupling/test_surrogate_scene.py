@@ -91,3 +91,14 @@ def test_a_trained_table_has_a_spin_axis_only_where_particles_spin(tmp_path, sta
     wall = make_wall_model(scene.wall, scene, "wall", max_speed=5.0)
     assert isinstance(wall.plugin, DEMSurrogate)
     assert ("spin_ratio" in wall.plugin.axes) is magnus
+
+
+def test_the_counted_range_is_named_by_the_wall_models():
+    """DEM walls count impacts outside the DEM's validity range, surrogate walls impacts clamped into their
+    trained range: the run's warning names the one the scene's walls use (both where they mix)."""
+    from coupling.cli import _counted_range
+
+    assert _counted_range({"model": "dem", "patches": {}}).startswith("the DEM's validity range (docs/physics.md")
+    assert _counted_range({"model": "dem_surrogate", "patches": {}}).startswith("a DEM surrogate's trained range")
+    mixed = _counted_range({"model": "dem", "patches": {"blade": {"model": "dem_surrogate"}}})
+    assert "the DEM's validity range" in mixed and "a DEM surrogate's trained range" in mixed
