@@ -45,6 +45,10 @@ from .dopri import E as RK_E
 from .dopri import P as RK_P
 
 N_OUT = 12
+#: least-squares parabola a + b x + c x^2 through event values at the step fractions x = 0, the four inner
+#: stages of dopri.C (0.2, 0.3, 0.8, 8/9) and 1: rows a, b, c of the pseudo-inverse
+_X = np.array([0.0, RK_C[1], RK_C[2], RK_C[3], RK_C[4], 1.0])
+LSQ = np.linalg.pinv(np.vstack((np.ones(6), _X, _X * _X)).T)
 # events
 EV_YIELD, EV_TURN_OUT, EV_TURN_IN, EV_SEP, EV_RELOAD, EV_FRIC, EV_ROLL, EV_CAPTURE, EV_LOAD = 0, 1, 2, 3, 4, 5, 6, 7, 8
 N_EV = 9
@@ -138,17 +142,28 @@ def rhs_cold(y, c, md, dk, row, aux, s_ind):
 
 
 @njit(cache=True, _nrt=False)
-def locate(j, y0, k, h, g_lo, g_hi, x_hi, c, md, aux, gamma, ytmp, dytmp, g, s0):
+def locate(j, y0, k, h, g_lo, g_hi, x_hi, c, md, aux, gamma, ytmp, dytmp, g, s0, x_tol):
     """Smallest step fraction x in (0, 1] at which event j fires (Illinois false position on the dense output);
-    returns x on the side where the event value is >= 0, so that the state is past the switch. s0 > 0: the
-    step is in s = sqrt(a) from s0 (final approach), else (s0 = -1) in time."""
+    returns x on the side where the event value is >= 0, so that the state is past the switch, within x_tol of
+    the root. s0 > 0: the step is in s = sqrt(a) from s0 (final approach), else (s0 = -1) in time.
+
+    Ends when the bracket is narrower than x_tol, or when the point on the >= 0 side is, by the secant slope of
+    the bracket, within x_tol of the root. A point on the < 0 side that close to the root is followed by a
+    trial x_tol/2 beyond it (false position alone creeps up on the root from one side: 2 of the ~7.5
+    evaluations of a located friction switch were spent there)."""
     lo, hi = 0.0, x_hi
     side = 0
+    x_next = -1.0
     for _ in range(50):
-        x = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+        if x_next > 0.0:
+            x = x_next
+            x_next = -1.0
+        else:
+            x = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
         if not (lo < x < hi):
             x = 0.5 * (lo + hi)
         gx = event_at(j, y0, k, h, x, c, md, aux, gamma, ytmp, dytmp, g, s0)
+        g_lo0, g_hi0, lo0, hi0 = g_lo, g_hi, lo, hi
         if gx >= 0.0:
             hi, g_hi = x, gx
             if side == 1:
@@ -159,8 +174,14 @@ def locate(j, y0, k, h, g_lo, g_hi, x_hi, c, md, aux, gamma, ytmp, dytmp, g, s0)
             if side == -1:
                 g_hi *= 0.5
             side = -1
-        if hi - lo < 1e-9 or gx == 0.0:
+        if hi - lo < x_tol or gx == 0.0:
             break
+        # distance to the root by the secant slope of the bracket before this point (kept unhalved)
+        d_root = abs(gx) * (hi0 - lo0) / (g_hi0 - g_lo0) if g_hi0 > g_lo0 else 1.0
+        if d_root < x_tol:
+            if gx >= 0.0:
+                break
+            x_next = x + 0.5 * x_tol
     return hi
 
 
@@ -213,7 +234,7 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
     every ``every``-th accepted step and at every event. Allocates the work arrays of :func:`integrate`."""
     # the work arrays are views of two buffers: two allocations instead of twenty (allocating and freeing them
     # were ~3 % of an NH4 impact in perf)
-    w = np.zeros(K.NC + 5 * K.NY + 3 * K.NA + 7 * K.NY + 5 * N_EV)
+    w = np.zeros(K.NC + 5 * K.NY + 3 * K.NA + 7 * K.NY + 5 * N_EV + 5 * N_EV)
     md = np.zeros(K.NM, dtype=np.int64)
     o = K.NC
     c = w[:o]
@@ -226,13 +247,15 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
     o += 7 * K.NY
     g0, g1, gtmp, gmid, xm = (w[o:o + N_EV], w[o + N_EV:o + 2 * N_EV], w[o + 2 * N_EV:o + 3 * N_EV],
                               w[o + 3 * N_EV:o + 4 * N_EV], w[o + 4 * N_EV:o + 5 * N_EV])
+    o += 5 * N_EV
+    g_stage = w[o:o + 5 * N_EV].reshape((5, N_EV))
     return integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md, sc, y, aux, aux_s, aux_m,
-                     kk, ytmp, ynew, dytmp, g0, g1, gtmp, gmid, xm)
+                     kk, ytmp, ynew, dytmp, g0, g1, gtmp, gmid, xm, g_stage)
 
 
 @njit(cache=True, _nrt=False)
 def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md, sc, y, aux, aux_s, aux_m, kk, ytmp,
-              ynew, dytmp, g0, g1, gtmp, gmid, xm):
+              ynew, dytmp, g0, g1, gtmp, gmid, xm, g_stage):
     """:func:`resolve_adaptive` in preallocated work arrays (c, md, y, aux, aux_s, aux_m zero on entry).
     Compiled without numba's reference counting (_nrt=False; nothing here allocates): its atomic increments
     and decrements of every array argument of every inner call cost more than the right-hand side itself."""
@@ -248,6 +271,10 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
         return 0
     t_max = pair[L.MAX_CONTACT_TIME] * t_c
     tol = pair[L.TOLERANCE]
+    # event location to x_tol of a step: a switch located dx h late moves the state by ~dx h times the jump in
+    # its rate (the forces are continuous at every switch but capture), below the step's own error for
+    # dx <= tol; 1e-7 at most
+    x_tol = min(1e-7, tol)
     stop = flags[L.STOP_AT_CAPTURE] == 1
 
     c[K.R] = radius
@@ -388,6 +415,11 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
                 if param == 1 and ytmp[1] <= 0.0:
                     bad = True
                 K.rhs(ytmp, c, md, kk, st, aux_s, s_cur + RK_C[st] * h if param == 1 else -1.0)
+                # the friction, rolling and load event values at the inner stages, for the search of a short
+                # excursion above 0 inside the step below (free: the stage evaluation computed them)
+                g_stage[st - 1, EV_FRIC] = aux_s[K.G_FRIC]
+                g_stage[st - 1, EV_ROLL] = aux_s[K.G_ROLL]
+                g_stage[st - 1, EV_LOAD] = -aux_s[K.N_LOAD] * c[K.N_SIGN]
         for i in range(K.NY):
             ynew[i] = ytmp[i]
         if param == 1 and (bad or ynew[1] <= 0.0):
@@ -439,28 +471,42 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
         s_step = s_cur if param == 1 else -1.0
         mid = md[K.FRIC] == 1 or md[K.ROLL] == 1
         if mid:
-            # the friction and rolling event functions can rise above 0 and fall back within one step: look at
-            # the middle of the step too
-            aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
-            event_at_call(EV_FRIC, y, kk, h, 0.5, c, md, aux_m, gamma, ytmp, dytmp, gmid, s_step)
-            for j in range(N_EV):
+            # the friction, rolling and load event functions can rise above 0 and fall back within one step (a
+            # brief slip, the spring's oscillation touching the limit). The inner stages sampled them at x = 0.2,
+            # 0.3, 0.8 and 8/9: where a sample is >= 0, or the least-squares parabola through the samples and
+            # both ends peaks more than halfway from the highest sample to 0, the dense output is evaluated
+            # there to bracket the switch (an evaluation at x = 0.5 in every step cost 12 % of a 30 deg impact)
+            for j in (EV_FRIC, EV_ROLL, EV_LOAD):
+                gmid[j] = -1.0
                 xm[j] = 0.5
-            for j in (EV_FRIC, EV_ROLL):
-                if g0[j] < 0.0 and gmid[j] < 0.0 and g1[j] < 0.0:
-                    # all three below 0: a short excursion above 0 (a brief slip, the spring's oscillation
-                    # touching the limit) can still hide between them. The parabola through the three has its
-                    # peak at x_p; if it rises more than halfway to 0, look there.
-                    cq = 2.0 * (g1[j] - 2.0 * gmid[j] + g0[j])
-                    bq = g1[j] - g0[j] - cq
+                if not (g0[j] < 0.0 and g1[j] < 0.0) or md[K.ROLL if j == EV_ROLL else K.FRIC] == 0:
+                    continue  # (the stage samples of a family that is off are stale)
+                x_try = -1.0
+                for st in range(4):
+                    if g_stage[st, j] >= 0.0:
+                        x_try = RK_C[st + 1]
+                        break
+                if x_try < 0.0 and j != EV_LOAD:
+                    ca = LSQ[0, 0] * g0[j] + LSQ[0, 5] * g1[j]
+                    cb = LSQ[1, 0] * g0[j] + LSQ[1, 5] * g1[j]
+                    cq = LSQ[2, 0] * g0[j] + LSQ[2, 5] * g1[j]
+                    g_top = max(g0[j], g1[j])
+                    for st in range(4):
+                        gs = g_stage[st, j]
+                        ca += LSQ[0, st + 1] * gs
+                        cb += LSQ[1, st + 1] * gs
+                        cq += LSQ[2, st + 1] * gs
+                        g_top = max(g_top, gs)
                     if cq < 0.0:
-                        x_p = -bq / (2.0 * cq)
-                        g_top = max(g0[j], max(gmid[j], g1[j]))
-                        if 0.0 < x_p < 1.0 and g0[j] - bq * bq / (4.0 * cq) >= 0.5 * g_top:
-                            aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
-                            g_p = event_at_call(j, y, kk, h, x_p, c, md, aux_m, gamma, ytmp, dytmp, gtmp, s_step)
-                            if g_p >= 0.0:
-                                gmid[j] = g_p
-                                xm[j] = x_p
+                        x_p = -cb / (2.0 * cq)
+                        if 0.0 < x_p < 1.0 and ca - cb * cb / (4.0 * cq) >= 0.5 * g_top:
+                            x_try = x_p
+                if x_try > 0.0:
+                    aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
+                    g_p = event_at_call(j, y, kk, h, x_try, c, md, aux_m, gamma, ytmp, dytmp, gtmp, s_step)
+                    if g_p >= 0.0:
+                        gmid[j] = g_p
+                        xm[j] = x_try
         for j in range(N_EV):
             if chatter > 0 and (j == EV_FRIC or j == EV_LOAD):
                 continue
@@ -472,7 +518,7 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
                 g_hi = gmid[j]
             if g0[j] < 0.0 and g_hi >= 0.0:
                 aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
-                x = locate(j, y, kk, h, g0[j], g_hi, x_hi, c, md, aux_m, gamma, ytmp, dytmp, gtmp, s_step)
+                x = locate(j, y, kk, h, g0[j], g_hi, x_hi, c, md, aux_m, gamma, ytmp, dytmp, gtmp, s_step, x_tol)
                 if j == EV_SEP:
                     x_sep = x
                 if x < x_first:
@@ -488,7 +534,7 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
                 if j != first and g0[j] < 0.0 and gmid[j] >= 0.0:
                     aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
                     x = locate(j, y, kk, h, g0[j], gmid[j], x_first, c, md, aux_m, gamma, ytmp, dytmp, gtmp,
-                               s_step)
+                               s_step, x_tol)
                     if x < x_first:
                         x_first = x
                         first = j
