@@ -142,7 +142,7 @@ def rhs_cold(y, c, md, dk, row, aux, s_ind):
 
 
 @njit(cache=True, _nrt=False)
-def locate(j, y0, k, h, g_lo, g_hi, x_hi, c, md, aux, gamma, ytmp, dytmp, g, s0, x_tol):
+def locate(j, y0, k, h, g_lo, g_hi, x_hi, c, md, aux, gamma, ytmp, dytmp, g, s0, x_tol, g_at, aux_at):
     """Smallest step fraction x in (0, 1] at which event j fires (Illinois false position on the dense output);
     returns x on the side where the event value is >= 0, so that the state is past the switch, within x_tol of
     the root. s0 > 0: the step is in s = sqrt(a) from s0 (final approach), else (s0 = -1) in time.
@@ -150,7 +150,12 @@ def locate(j, y0, k, h, g_lo, g_hi, x_hi, c, md, aux, gamma, ytmp, dytmp, g, s0,
     Ends when the bracket is narrower than x_tol, or when the point on the >= 0 side is, by the secant slope of
     the bracket, within x_tol of the root. A point on the < 0 side that close to the root is followed by a
     trial x_tol/2 beyond it (false position alone creeps up on the root from one side: 2 of the ~7.5
-    evaluations of a located friction switch were spent there)."""
+    evaluations of a located friction switch were spent there).
+
+    For the events evaluated through the right-hand side (j >= EV_FRIC), g_at and aux_at receive every event
+    value and the auxiliary results at the returned x, which the caller then need not evaluate again; else
+    aux_at[A] = -1 says that they are not there."""
+    aux_at[K.A] = -1.0
     lo, hi = 0.0, x_hi
     side = 0
     x_next = -1.0
@@ -169,6 +174,11 @@ def locate(j, y0, k, h, g_lo, g_hi, x_hi, c, md, aux, gamma, ytmp, dytmp, g, s0,
             if side == 1:
                 g_lo *= 0.5
             side = 1
+            if j >= EV_FRIC:
+                for i in range(N_EV):
+                    g_at[i] = g[i]
+                for i in range(K.NA):
+                    aux_at[i] = aux[i]
         else:
             lo, g_lo = x, gx
             if side == -1:
@@ -183,6 +193,15 @@ def locate(j, y0, k, h, g_lo, g_hi, x_hi, c, md, aux, gamma, ytmp, dytmp, g, s0,
                 break
             x_next = x + 0.5 * x_tol
     return hi
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def keep_located(g_at, aux_at, g_first, aux_first):
+    """Keep what :func:`locate` evaluated at the earliest event so far (aux_at[A] < 0: nothing)."""
+    for i in range(N_EV):
+        g_first[i] = g_at[i]
+    for i in range(K.NA):
+        aux_first[i] = aux_at[i]
 
 
 @njit(cache=True, _nrt=False)
@@ -234,7 +253,7 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
     every ``every``-th accepted step and at every event. Allocates the work arrays of :func:`integrate`."""
     # the work arrays are views of two buffers: two allocations instead of twenty (allocating and freeing them
     # were ~3 % of an NH4 impact in perf)
-    w = np.zeros(K.NC + 5 * K.NY + 3 * K.NA + 7 * K.NY + 5 * N_EV + 5 * N_EV)
+    w = np.zeros(K.NC + 5 * K.NY + 5 * K.NA + 7 * K.NY + 5 * N_EV + 5 * N_EV + 2 * N_EV)
     md = np.zeros(K.NM, dtype=np.int64)
     o = K.NC
     c = w[:o]
@@ -242,20 +261,23 @@ def resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
                                 w[o + 3 * K.NY:o + 4 * K.NY], w[o + 4 * K.NY:o + 5 * K.NY].reshape((1, K.NY)))
     o += 5 * K.NY
     aux, aux_s, aux_m = w[o:o + K.NA], w[o + K.NA:o + 2 * K.NA], w[o + 2 * K.NA:o + 3 * K.NA]
-    o += 3 * K.NA
+    aux_at, aux_first = w[o + 3 * K.NA:o + 4 * K.NA], w[o + 4 * K.NA:o + 5 * K.NA]
+    o += 5 * K.NA
     kk = w[o:o + 7 * K.NY].reshape((7, K.NY))
     o += 7 * K.NY
     g0, g1, gtmp, gmid, xm = (w[o:o + N_EV], w[o + N_EV:o + 2 * N_EV], w[o + 2 * N_EV:o + 3 * N_EV],
                               w[o + 3 * N_EV:o + 4 * N_EV], w[o + 4 * N_EV:o + 5 * N_EV])
     o += 5 * N_EV
     g_stage = w[o:o + 5 * N_EV].reshape((5, N_EV))
+    o += 5 * N_EV
+    g_at, g_first = w[o:o + N_EV], w[o + N_EV:o + 2 * N_EV]
     return integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md, sc, y, aux, aux_s, aux_m,
-                     kk, ytmp, ynew, dytmp, g0, g1, gtmp, gmid, xm, g_stage)
+                     kk, ytmp, ynew, dytmp, g0, g1, gtmp, gmid, xm, g_stage, g_at, g_first, aux_at, aux_first)
 
 
 @njit(cache=True, _nrt=False)
 def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md, sc, y, aux, aux_s, aux_m, kk, ytmp,
-              ynew, dytmp, g0, g1, gtmp, gmid, xm, g_stage):
+              ynew, dytmp, g0, g1, gtmp, gmid, xm, g_stage, g_at, g_first, aux_at, aux_first):
     """:func:`resolve_adaptive` in preallocated work arrays (c, md, y, aux, aux_s, aux_m zero on entry).
     Compiled without numba's reference counting (_nrt=False; nothing here allocates): its atomic increments
     and decrements of every array argument of every inner call cost more than the right-hand side itself."""
@@ -468,6 +490,7 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
         first = -1
         x_first = 2.0
         x_sep = 2.0
+        aux_first[K.A] = -1.0
         s_step = s_cur if param == 1 else -1.0
         mid = md[K.FRIC] == 1 or md[K.ROLL] == 1
         if mid:
@@ -518,26 +541,33 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
                 g_hi = gmid[j]
             if g0[j] < 0.0 and g_hi >= 0.0:
                 aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
-                x = locate(j, y, kk, h, g0[j], g_hi, x_hi, c, md, aux_m, gamma, ytmp, dytmp, gtmp, s_step, x_tol)
+                x = locate(j, y, kk, h, g0[j], g_hi, x_hi, c, md, aux_m, gamma, ytmp, dytmp, gtmp, s_step, x_tol,
+                           g_at, aux_at)
                 if j == EV_SEP:
                     x_sep = x
                 if x < x_first:
                     x_first = x
                     first = j
+                    keep_located(g_at, aux_at, g_first, aux_first)
         if mid and first >= 0 and chatter == 0:
             # the friction, rolling and load functions can also rise above 0 and fall back inside [0, x_first]:
             # look at x_first. A contact that sticks where N changes sign is always past the limit there (mu|N|
             # = 0 < |F_t|), so the stick->slip switch just before the sign change of N is never stepped over.
-            aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
-            event_at_call(EV_FRIC, y, kk, h, x_first, c, md, aux_m, gamma, ytmp, dytmp, gmid, s_step)
+            if aux_first[K.A] >= 0.0:
+                for j in range(N_EV):
+                    gmid[j] = g_first[j]  # evaluated there by the location
+            else:
+                aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
+                event_at_call(EV_FRIC, y, kk, h, x_first, c, md, aux_m, gamma, ytmp, dytmp, gmid, s_step)
             for j in (EV_FRIC, EV_ROLL, EV_LOAD):
                 if j != first and g0[j] < 0.0 and gmid[j] >= 0.0:
                     aux_m[K.S_GUESS] = aux_s[K.S_GUESS]
                     x = locate(j, y, kk, h, g0[j], gmid[j], x_first, c, md, aux_m, gamma, ytmp, dytmp, gtmp,
-                               s_step, x_tol)
+                               s_step, x_tol, g_at, aux_at)
                     if x < x_first:
                         x_first = x
                         first = j
+                        keep_located(g_at, aux_at, g_first, aux_first)
         if first >= 0 and param == 0 and x_first * h < 1e-12 * t_c:
             stalled += 1
             if stalled > 20:
@@ -601,7 +631,11 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
             y[i] = ytmp[i]
         if param == 1:
             s_cur += x_first * h
-        rhs_cold(y, c, md, dytmp, 0, aux, s_cur if param == 1 else -1.0)
+        if aux_first[K.A] >= 0.0:
+            for i in range(K.NA):
+                aux[i] = aux_first[i]  # the location evaluated the old mode there
+        else:
+            rhs_cold(y, c, md, dytmp, 0, aux, s_cur if param == 1 else -1.0)
         if y[0] > max_overlap:
             max_overlap = y[0]
         if aux[K.FN] > max_fn:
