@@ -293,10 +293,11 @@ def resolve_impact(radius, speed, angle, spin0, pair, flags, hist, every, out):
 # Kept in this file so that numba's cache, which tracks only the defining file, recompiles them with the loop.
 # Numba's cache does not see changes in the files these call (bouncestick.integrators): a change there must
 # come with a change here (this line counts), or stale compiled code is loaded from __pycache__.
-# Last such change: the search for a short friction/rolling excursion inside a step uses the inner stages'
-# samples, and what the event location evaluated is reused (adaptive.py); before it, the capture function
-# takes the separation radius as S_END^2 (contact.py), no sliver step before separation after an event, the
-# final approach to separation before the error test (adaptive.py) and Halley's JKR radius (normal.py).
+# Last such change: the capture function's escape potential (a call) has its coefficients set once per branch
+# (contact.set_escape_branch, normal.escape_coefficients); before it, the search for a short friction/rolling
+# excursion in a step uses the inner stages' samples and what the event location evaluated is reused, the
+# capture function takes the separation radius as S_END^2 (contact.py), no sliver step before separation
+# after an event, the final approach to separation before the error test and Halley's JKR radius.
 
 @njit(cache=True)
 def resolve(radius, speed, angle, spin0, pair, flags, hist, every, out):

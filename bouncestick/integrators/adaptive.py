@@ -329,6 +329,8 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
     c[K.S_END_R] = stable_branch_end(radius, c_adh)
     c[K.R_EFF] = radius
     c[K.S_END] = c[K.S_END_R]
+    if gamma > 0.0:
+        K.set_escape_branch(c)
     c[K.DELTA_SEP] = separation_overlap(radius, e_star, gamma)
 
     # error scales: overlap, velocities, spin, spring (per unit a when shrinking), xi, plastic force
@@ -656,6 +658,8 @@ def integrate(radius, speed, angle, spin0, pair, flags, hist, every, out, c, md,
                 c[K.DELTA_P] = y[0] - jkr_overlap(a, r_eff, e_star, gamma)
                 c[K.DELTA_SEP] = separation_overlap(r_eff, e_star, gamma)
                 c[K.S_END] = stable_branch_end(r_eff, c_adh)
+                if gamma > 0.0:
+                    K.set_escape_branch(c)
                 md[K.BRANCH] = 2
             md[K.SHRINK] = 1
             if md[K.FRIC] == 1 and md[K.SLIP] == 0:

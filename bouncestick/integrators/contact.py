@@ -22,14 +22,23 @@ import math
 
 from numba import njit
 
-from ..kernels.normal import escape_work, escape_work_to, flattened_radius, jkr_force, jkr_radius, plastic_stiffness
+from ..kernels.normal import (
+    escape_coefficients,
+    escape_potential,
+    escape_work,
+    flattened_radius,
+    jkr_force,
+    jkr_radius,
+    plastic_stiffness,
+)
 
 # constants and mode values of one impact (float vector c)
 R, MASS, INERTIA, E_STAR, GAMMA, PULL_OFF, C_ADH, ALPHA, MU, G_STAR = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9
 P_Y, A_YIELD, A_CRIT, XI_CRIT, A_ZERO, S_END_R = 10, 11, 12, 13, 14, 15
 R_EFF, DELTA_P, S_END, DELTA_SEP, DELTA_STAR, FN_STAR, SIGMA, DELTA_YIELD, FORCE_YIELD, N_SIGN, F_SCALE = (
     16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26)
-NC = 27
+U_K5, U_K7, U_K2, U_SEP = 27, 28, 29, 30  # the escape potential of the R_EFF branch (set_escape_branch)
+NC = 31
 # integer modes (md)
 BRANCH, SLIP, CLAMP, SHRINK, FRIC, ROLL, PLASTIC = 0, 1, 2, 3, 4, 5, 6
 NM = 7
@@ -154,6 +163,18 @@ def rhs(y, c, md, dk, row, aux, s_ind):
 
 
 @njit(cache=True, _nrt=False)
+def set_escape_branch(c):
+    """The escape potential's coefficients on the branch of radius R_EFF and its value at the branch's
+    separation radius S_END^2, for :func:`capture_value` (set with R_EFF and S_END: two square roots and a
+    handful of divisions per branch instead of per evaluation)."""
+    k5, k7, k2 = escape_coefficients(c[R_EFF], c[E_STAR], c[GAMMA])
+    c[U_K5] = k5
+    c[U_K7] = k7
+    c[U_K2] = k2
+    c[U_SEP] = escape_potential(c[S_END] * c[S_END], k5, k7, k2)
+
+
+@njit(cache=True, _nrt=False)
 def capture_value(y, c, md, aux):
     """> 0 when the particle can no longer separate: -(1/2 m v_n^2 + escape work along the branch it would
     unload on) (kernels.normal.escape_work; docs/physics.md, capture criterion). Needs aux of the same y."""
@@ -161,5 +182,5 @@ def capture_value(y, c, md, aux):
     if md[BRANCH] == 1:
         r_unload = flattened_radius(c[R], 4.0 * c[E_STAR] * a**3 / (3.0 * c[R]), aux[FN], c[PULL_OFF])
         return -(0.5 * c[MASS] * y[1] * y[1] + escape_work(a, r_unload, c[E_STAR], c[GAMMA]))
-    # the separation radius of the R_EFF branch is S_END^2 (S_END = sqrt(a) at the branch end, set with R_EFF)
-    return -(0.5 * c[MASS] * y[1] * y[1] + escape_work_to(a, c[R_EFF], c[E_STAR], c[GAMMA], c[S_END] * c[S_END]))
+    # on the R_EFF branch, ending at S_END^2: kernels.normal.escape_work_to with set_escape_branch's coefficients
+    return -(0.5 * c[MASS] * y[1] * y[1] + escape_potential(a, c[U_K5], c[U_K7], c[U_K2]) - c[U_SEP])

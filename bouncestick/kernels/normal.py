@@ -144,13 +144,21 @@ def escape_work(a, r_eff, e_star, gamma):
 def escape_work_to(a, r_eff, e_star, gamma, a_sep):
     """:func:`escape_work` with the branch's separation radius a_sep given (= :func:`stable_branch_end`
     squared, which a caller that integrates along the branch already has: no cube root per call)."""
+    k5, k7, k2 = escape_coefficients(r_eff, e_star, gamma)
+    return escape_potential(a, k5, k7, k2) - escape_potential(a_sep, k5, k7, k2)
+
+
+@njit(cache=True)
+def escape_coefficients(r_eff, e_star, gamma):
+    """(k5, k7, k2) of the potential U(a) = k5 a^5 - k7 a^(7/2) + k2 a^2 of :func:`escape_work`."""
     b = math.sqrt(8.0 * math.pi * gamma * e_star)
     c = math.sqrt(2.0 * math.pi * gamma / e_star)
     k5 = 8.0 * e_star / (15.0 * r_eff * r_eff)
     k7 = 2.0 / 7.0 * (2.0 * e_star * c / (3.0 * r_eff) + 2.0 * b / r_eff)
-    k2 = 0.25 * b * c
+    return k5, k7, 0.25 * b * c
 
-    def u(x):
-        return k5 * x**5 - k7 * x**3 * math.sqrt(x) + k2 * x * x
 
-    return u(a) - u(a_sep)
+@njit(cache=True, inline="always")
+def escape_potential(a, k5, k7, k2):
+    """U(a) of :func:`escape_work` from :func:`escape_coefficients`."""
+    return k5 * a**5 - k7 * a**3 * math.sqrt(a) + k2 * a * a
