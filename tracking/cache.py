@@ -2,15 +2,18 @@
 the locator grid and the patch of every boundary face instead of reading and preparing the file again.
 
 Where: ``$BOUNCESTICK_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/bouncestick`` (default
-``~/.cache/bouncestick``), one ``flow-<key>.npz`` per prepared flow.  The folder is safe to delete at any
+``~/.cache/bouncestick``), one ``flow-<key>.arrays`` per prepared flow.  The folder is safe to delete at any
 time.  The key is a hash of the content of every file the reader reads (the flow file, the files a .vtm or
 .xdmf refers to, an OpenFOAM case's ``constant/`` and chosen time directory, the patch files), the reader
 options, the project version and the source of the preparation code, so an entry is never stale: a changed
-file or a new version makes a new key.  Only numpy arrays and a JSON header are stored (``np.load`` with
-``allow_pickle=False``); a file is written to a temporary name and moved into place with ``os.replace``, so a
-reader never sees half a file.  A file that cannot be read (truncated, corrupt, another format) is deleted and
-the flow is prepared again.  The oldest entries are removed when the folder exceeds
-``$BOUNCESTICK_CACHE_MAX_MB`` (default 2048).
+file or a new version makes a new key.  Only plain numpy arrays and a JSON header are stored (no pickles):
+the header names each array's dtype, shape and offset, and the arrays follow, each at a 64-byte boundary, so
+that a reader maps the file into memory (copy-on-write ``mmap``) instead of reading and copying it: the
+pages are read from the operating system's file cache as they are touched (a 65 MB entry took 0.25 s to load
+as an ``.npz``).  A file is written to a temporary name and moved into place with ``os.replace``, so a
+reader never sees half a file.  A file that cannot be read (truncated, corrupt, another format, an older
+``.npz`` entry) is deleted or ignored and the flow is prepared again.  The oldest entries are removed when the
+folder exceeds ``$BOUNCESTICK_CACHE_MAX_MB`` (default 2048).
 
 Off: ``FlowField.from_file(..., cache=False)``, ``bouncestick run --no-cache``, or ``BOUNCESTICK_CACHE=0``.
 """
@@ -19,6 +22,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import mmap
 import os
 import re
 import tempfile
@@ -27,7 +31,9 @@ from pathlib import Path
 
 import numpy as np
 
-FORMAT = 2  # bump when the stored arrays change meaning
+FORMAT = 3  # bump when the stored arrays change meaning
+_MAGIC = b"BSFLOW03"  # the file's first 8 bytes; then the header's length (8 bytes, little endian), the header
+_ALIGN = 64
 _CODE = ("mesh.py", "flow.py", "locate.py", "cache.py")  # the preparation code: its source is part of the key
 _OFF = {"0", "off", "false", "no"}
 
@@ -148,21 +154,42 @@ def make_key(files, options: dict) -> str | None:
 
 
 def entry_path(key) -> Path:
-    return cache_dir() / f"flow-{key}.npz"
+    return cache_dir() / f"flow-{key}.arrays"
+
+
+def _data_start(header_bytes: int) -> int:
+    return -(-(16 + header_bytes) // _ALIGN) * _ALIGN
 
 
 def load(key):
-    """(arrays, header) of a cached entry, or None if there is none or it cannot be read (then it is removed)."""
+    """(arrays, header) of a cached entry, or None if there is none or it cannot be read (then it is removed).
+    The arrays are writable copy-on-write views of the mapped file: a write changes this process's pages only."""
     path = entry_path(key)
     if not path.is_file():
         return None
     try:
-        with np.load(path, allow_pickle=False) as z:
-            header = json.loads(bytes(z["header"]).decode())
+        with open(path, "rb") as f:
+            if f.read(8) != _MAGIC:
+                raise ValueError("not a cache entry of this format")
+            n = int.from_bytes(f.read(8), "little")
+            if not 0 < n < 1 << 24:
+                raise ValueError("bad header length")
+            header = json.loads(f.read(n).decode())
             if header.get("key") != key or header.get("format") != FORMAT:
                 raise ValueError("cache entry for another key")
-            arrays = {name: z[name] for name in z.files if name != "header"}
-    except Exception:  # truncated, corrupt, not an npz: prepare again
+            start = _data_start(n)
+            if os.fstat(f.fileno()).st_size != start + int(header["data_bytes"]):
+                raise ValueError("truncated or padded entry")
+            mm = mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_COPY)
+        arrays = {}
+        for name, spec in header.pop("arrays").items():
+            shape = tuple(int(x) for x in spec["shape"])
+            dtype = np.dtype(spec["dtype"])
+            if dtype.hasobject:
+                raise ValueError("object array in a cache entry")
+            arrays[name] = np.frombuffer(mm, dtype=dtype, count=int(np.prod(shape)),
+                                         offset=start + int(spec["offset"])).reshape(shape)
+    except Exception:  # truncated, corrupt, another format: prepare again
         try:
             path.unlink()
         except OSError:
@@ -178,22 +205,36 @@ def load(key):
 def store(key, arrays: dict, header: dict) -> Path | None:
     """Write an entry atomically; returns its path, or None when it cannot be written (read-only folder, disk
     full, an array of objects) - the cache is an optimisation, never an error."""
-    if any(np.asarray(a).dtype.hasobject for a in arrays.values()):
+    arrays = {name: np.asarray(a) for name, a in arrays.items()}
+    # (np.ascontiguousarray would make 0-d arrays 1-d)
+    arrays = {name: a if a.flags.c_contiguous else np.ascontiguousarray(a) for name, a in arrays.items()}
+    if any(a.dtype.hasobject for a in arrays.values()):
         return None
+    specs, off = {}, 0
+    for name, a in arrays.items():
+        off = -(-off // _ALIGN) * _ALIGN
+        specs[name] = {"dtype": a.dtype.str, "shape": list(a.shape), "offset": off}
+        off += a.nbytes
+    head = json.dumps({**header, "key": key, "format": FORMAT, "arrays": specs, "data_bytes": off}).encode()
+    start = _data_start(len(head))
     folder = cache_dir()
     tmp = None
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        head = np.frombuffer(json.dumps({**header, "key": key, "format": FORMAT}).encode(), dtype=np.uint8)
         fd, tmp = tempfile.mkstemp(prefix=".flow-", suffix=".tmp", dir=folder)
         with os.fdopen(fd, "wb") as f:
-            np.savez(f, header=head, **arrays)
+            f.write(_MAGIC + len(head).to_bytes(8, "little") + head)
+            f.write(b"\0" * (start - 16 - len(head)))
+            for name, a in arrays.items():
+                pos = f.tell() - start
+                f.write(b"\0" * (specs[name]["offset"] - pos))
+                f.write(a.reshape(-1).view(np.uint8))
         final = entry_path(key)
         os.replace(tmp, final)
         tmp = None
         prune(keep=final)
         return final
-    except (OSError, ValueError):
+    except (OSError, ValueError, TypeError):
         return None
     finally:
         if tmp is not None:
@@ -211,7 +252,9 @@ def prune(keep=None, max_mb=None):
         except ValueError:
             max_mb = 2048.0
     try:
-        entries = [(p.stat().st_mtime, p.stat().st_size, p) for p in cache_dir().glob("flow-*.npz")]
+        # (flow-*.npz: entries of format 2 and before, never read again: pruned first, being oldest)
+        entries = [(p.stat().st_mtime, p.stat().st_size, p) for pattern in ("flow-*.arrays", "flow-*.npz")
+                   for p in cache_dir().glob(pattern)]
     except OSError:
         return
     total = sum(s for _, s, _ in entries)

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import cache as _cache
 from .errors import FlowFieldError, PatchError
-from .locate import Grid, bary, locate_many, tet_frames
+from .locate import Grid, bary, locate_many, tet_frames, tet_records, write_record_velocities
 from .mesh import (
     PreparedVolume,
     VolumeMesh,
@@ -210,11 +210,14 @@ class FlowField:
         self.source = volume.source
         self.mesh = tm = decompose(volume)
         self._set_fields(velocity, density, viscosity, cell_data_to_points)
-        self.F = tet_frames(tm.points, tm.tets)
+        self.tet_L = np.ascontiguousarray(np.cbrt(tm.cell_volume)[tm.tet_cell])
+        # the frames inside the push's per-tet records (locate.tet_records): location and interpolation read
+        # columns 0..11, a tracker pushes with the whole rows (the vertex velocities in 12..23 written here)
+        self.F = tet_records(tet_frames(tm.points, tm.tets), tm.nbr, self.tet_L)
+        self._record_velocities(None)
         self.lo = tm.points.min(axis=0)
         self.hi = tm.points.max(axis=0)
         self.grid = Grid.build(self.tet_lo, self.tet_hi, self.lo, self.hi, len(tm.tets))
-        self.tet_L = np.ascontiguousarray(np.cbrt(tm.cell_volume)[tm.tet_cell])
         pa, pb, pc = (tm.points[tm.btri[:, i]] for i in range(3))
         n = np.cross(pb - pa, pc - pa)
         self.btri_normal = np.ascontiguousarray(n / np.linalg.norm(n, axis=1)[:, None])
@@ -222,6 +225,18 @@ class FlowField:
         # keep the named arrays, drop the cell blocks, boundary cells and reader objects: the tet mesh has it all
         self.volume = PreparedVolume.of(volume, tm)
         self.cache_info = {"cache": "off"}
+
+    def _velocity_tag(self):
+        return [self.velocity_name, self.cell_data_to_points, self.interp_mode]
+
+    def _record_velocities(self, stored_tag):
+        """Write the vertex velocities into the records unless they hold this flow's already (``stored_tag``:
+        what a cache entry's records were written for): a rerun of a scene then leaves the mapped pages of the
+        cache entry untouched (writing them cost 0.15 s of copy-on-write page faults for 252 000 tets)."""
+        if stored_tag == self._velocity_tag():
+            return
+        tm = self.mesh
+        write_record_velocities(self.F, self.U if self.interp_mode == 0 else np.zeros((0, 3)), tm.tets)
 
     def _set_fields(self, velocity, density, viscosity, cell_data_to_points):
         self.velocity_name = velocity
@@ -251,19 +266,6 @@ class FlowField:
     # ------------------------------------------------------------------ the prepared arrays (tracking.cache)
     _ARRAYS = ("F", "lo", "hi", "tet_L", "btri_normal", "face_patch")
 
-    def share_frames(self, records: np.ndarray) -> None:
-        """Read the barycentric frames from ``records`` from now on and drop the flow's own copy.
-
-        ``records`` (nt, >= 12), C-contiguous float64, must hold this flow's frames in columns 0-11: the tracker's
-        per-tet records begin with them (tracking/tracker.py), and keeping both copies costs 96 bytes per tet
-        (24 MB of the shipped cylinder's 252 000 tets). The kernels read columns 0-11 only, and a wider row
-        has the same numba type, so nothing recompiles."""
-        if not (records.dtype == np.float64 and records.ndim == 2 and records.flags.c_contiguous
-                and records.shape[0] == self.F.shape[0] and records.shape[1] >= 12
-                and np.array_equal(records[:, :12], self.F[:, :12])):
-            raise ValueError("share_frames: the records do not begin with this flow's frames")
-        self.F = records
-
     @property
     def tet_lo(self) -> np.ndarray:
         """(nt, 3) lower corners of the tets' bounding boxes, computed when asked (not kept: 24 bytes per tet)."""
@@ -280,7 +282,6 @@ class FlowField:
         pack_tetmesh(self.mesh, arrays)
         for name in self._ARRAYS:
             arrays["ff_" + name] = getattr(self, name)
-        arrays["ff_F"] = np.ascontiguousarray(self.F[:, :12])  # frames only, if shared with a tracker's records
         g = self.grid
         for name in ("origin", "inv_h", "dims", "start", "items"):
             arrays["grid_" + name] = getattr(g, name)
@@ -292,7 +293,8 @@ class FlowField:
             arrays["poly_" + name] = arr
         header = {"point_data": list(vol.point_data), "cell_data": list(vol.cell_data), "n_cells": vol.n_cells,
                   "patch_names": list(self.patch_names), "patch_file_types": self.patch_file_types,
-                  "thin_axis": self.thin_axis, "uncovered": self._uncovered_info}
+                  "thin_axis": self.thin_axis, "uncovered": self._uncovered_info,
+                  "record_velocities": self._velocity_tag()}
         return arrays, header
 
     @classmethod
@@ -313,6 +315,7 @@ class FlowField:
         self.thin_axis = int(header["thin_axis"])
         self._describe_uncovered(header["uncovered"])
         self._set_fields(velocity, density, viscosity, cell_data_to_points)
+        self._record_velocities(header["record_velocities"])
         self.cache_info = {"cache": "hit"}
         return self
 

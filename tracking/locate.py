@@ -21,6 +21,37 @@ from numba.core.extending import intrinsic
 MAX_WALK = 2000  # tets crossed in one leg before the walk gives up and re-locates from the grid
 
 
+#: width of the per-tet record of the push (tracking/push.py): barycentric frame in columns 0..11, vertex
+#: velocities 12..23, neighbours 24..27, cell size L 28, 29..31 unused: 256 bytes, four cache lines
+RECORD_WIDTH = 32
+
+
+def tet_records(frames, nbr, cell_size):
+    """The per-tet records (:data:`RECORD_WIDTH` columns) with the frames, neighbours and cell sizes, the
+    vertex velocities zero (:func:`write_record_velocities` writes them), rows aligned to 64-byte cache lines.
+    The flow keeps its frames here (and the cache stores them so), so that a tracker neither builds its
+    records nor holds a second copy of the frames."""
+    nt = len(frames)
+    raw = np.zeros(nt * RECORD_WIDTH + 8)
+    off = (-raw.ctypes.data % 64) // 8
+    rec = raw[off:off + nt * RECORD_WIDTH].reshape(nt, RECORD_WIDTH)
+    rec[:, :12] = frames[:, :12]
+    rec[:, 24:28] = nbr
+    rec[:, 28] = cell_size
+    return rec
+
+
+@numba.njit(cache=True)
+def write_record_velocities(rec, U, tets):
+    """Columns 12..23 of the records: the velocities U (n_points, 3) at each tet's four vertices (U empty:
+    zeros, for cell data). One pass, no temporaries (numpy's U[tets] and the strided copy took 0.1 s for
+    252 000 tets)."""
+    for t in range(rec.shape[0]):
+        for v in range(4):
+            for q in range(3):
+                rec[t, 12 + 3 * v + q] = U[tets[t, v], q] if U.shape[0] > 0 else 0.0
+
+
 @numba.njit(cache=True, error_model="numpy")
 def tet_frames(points, tets):
     """Per tet: v0 (3) and the 3x3 matrix M with lambda_{1..3} = M (x - v0), as (nt, 12)."""

@@ -14,6 +14,7 @@ from .fates import ACTIVE, ESCAPED, LOST, STUCK, ImpactLog, TrackResult
 from .flow import _interp
 from .forces import DRAG_MODELS
 from .integrate import SCHEMES
+from .locate import RECORD_WIDTH
 from .walls import Impacts, Rebounds, as_wall_model
 
 
@@ -121,19 +122,12 @@ class Tracker:
         tm = flow.mesh
         ptype = np.array([K.PATCH_TYPES[self.patch_types[n]] for n in flow.patch_names], dtype=np.int64)
         self.btype = np.ascontiguousarray(ptype[flow.face_patch[tm.btri_face]])
-        # packed per-tet record for the push: frame (12), vertex velocities (12), neighbours (4), cell size L (1),
-        # 32 columns: one 256-byte row per tet, aligned to 64-byte cache lines (tracking/push.py)
-        nt = len(tm.tets)
-        raw = np.zeros(nt * 32 + 8)
-        off = (-raw.ctypes.data % 64) // 8
-        rec = raw[off:off + nt * 32].reshape(nt, 32)
-        rec[:, :12] = flow.F[:, :12]
-        if flow.interp_mode == 0:
-            rec[:, 12:24] = flow.U[tm.tets].reshape(-1, 12)
-        rec[:, 24:28] = tm.nbr
-        rec[:, 28] = flow.tet_L
+        # the push's per-tet records (frame, vertex velocities, neighbours, cell size: tracking/locate.py
+        # tet_records, one 256-byte row per tet) are the flow's, prepared (or loaded from the cache) with it
+        rec = flow.F
+        if not (rec.ndim == 2 and rec.shape[1] == RECORD_WIDTH and rec.flags.c_contiguous and rec.flags.writeable):
+            raise ValueError(f"flow.F must be the per-tet records (nt, {RECORD_WIDTH}) of tracking.locate.tet_records")
         self.rec = rec
-        flow.share_frames(rec)  # the flow locates and interpolates from these rows: one copy of the frames
         self._no_nbr = np.zeros((0, 4), dtype=np.int64)
         self.walls = WallIndex(tm.points, tm.btri, flow.btri_normal, self.btype == K.WALL, flow.lo, flow.hi)
         ip[K.IP_HASWALL] = int(len(self.walls.ids) > 0)

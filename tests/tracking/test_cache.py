@@ -86,7 +86,7 @@ def test_cached_flow_is_bit_identical(case, tmp_path, cache_dir):
     fresh = FlowField.from_file(path, patch_files=patches, cache=False)
     assert fresh.cache_info["cache"] == "off" and not cache_dir.exists()
     first = FlowField.from_file(path, patch_files=patches)
-    assert first.cache_info["cache"] == "miss" and len(list(cache_dir.glob("flow-*.npz"))) == 1
+    assert first.cache_info["cache"] == "miss" and len(list(cache_dir.glob("flow-*.arrays"))) == 1
     cached = FlowField.from_file(path, patch_files=patches)
     assert cached.cache_info["cache"] == "hit"
     same_flow(fresh, cached)
@@ -155,7 +155,7 @@ def test_rebuilt_when_an_openfoam_field_changes(tmp_path):
 def test_corrupt_entry_is_ignored_and_rebuilt(damage, tmp_path, cache_dir):
     path, patches = channel(tmp_path)
     fresh = FlowField.from_file(path, patch_files=patches)
-    (entry,) = cache_dir.glob("flow-*.npz")
+    (entry,) = cache_dir.glob("flow-*.arrays")
     raw = entry.read_bytes()
     if damage == "truncated":
         entry.write_bytes(raw[: len(raw) // 2])
@@ -201,12 +201,12 @@ def test_missing_patch_file_still_names_it(tmp_path):
 
 def test_prune_keeps_the_newest(tmp_path, cache_dir):
     cache_dir.mkdir()
-    for i in range(4):
-        p = cache_dir / f"flow-{i}.npz"
+    for i in range(4):  # an entry of the old .npz format (never read again) is pruned like the others
+        p = cache_dir / (f"flow-{i}.arrays" if i else "flow-0.npz")
         p.write_bytes(b"x" * 1000)
         os.utime(p, (1000 + i, 1000 + i))
     C.prune(max_mb=0.0025)
-    assert sorted(p.name for p in cache_dir.glob("flow-*.npz")) == ["flow-2.npz", "flow-3.npz"]
+    assert sorted(p.name for p in cache_dir.glob("flow-*")) == ["flow-2.arrays", "flow-3.arrays"]
 
 
 @pytest.mark.parametrize("change", ["rounded", "triangulated"])
