@@ -59,10 +59,13 @@ def error(x, ref):
 
 
 def cost(model, d, v, a, min_time=0.2, repeat=3, call_time=0.02):
-    """Seconds per impact on one thread (best of ``repeat``), with the case's impacts repeated so that one
-    ``impact_batch`` call lasts at least ``call_time``: the call's fixed cost (its Python checks and the thread
-    launch, ~0.3-0.5 ms) is then a few per cent of what is measured, as in a tracked cloud's large batches. On
-    the bare 7 or 15 impacts of a case it was most of the adaptive integrator's measured cost."""
+    """Seconds per impact on one thread: the best call of those made in ``repeat`` x ``min_time`` seconds,
+    with the case's impacts repeated so that one ``impact_batch`` call lasts at least ``call_time``: the call's
+    fixed cost (its Python checks and the thread launch, ~0.3-0.5 ms) is then a few per cent of what is
+    measured, as in a tracked cloud's large batches. On the bare 7 or 15 impacts of a case it was most of the
+    adaptive integrator's measured cost. The best call, not the mean over calls: on a shared host a core's speed
+    drifts by up to 1.5x within seconds, and the mean of 0.2 s moved the adaptive figures by 1.5x from run to
+    run; the fastest of many short calls is each scheme's unloaded speed, alike for all."""
     model.impact_batch(d, v[:1], a[:1])
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
@@ -72,12 +75,14 @@ def cost(model, d, v, a, min_time=0.2, repeat=3, call_time=0.02):
         repeats = max(1, math.ceil(call_time / max(time.perf_counter() - t0, 1e-9)))
         v, a = np.tile(v, repeats), np.tile(a, repeats)
         best = math.inf
-        for _ in range(repeat):
-            n, t0 = 0, time.perf_counter()
-            while time.perf_counter() - t0 < min_time:
-                model.impact_batch(d, v, a)
-                n += v.size
-            best = min(best, (time.perf_counter() - t0) / n)
+        t_end = time.perf_counter() + repeat * min_time
+        while True:
+            t0 = time.perf_counter()
+            model.impact_batch(d, v, a)
+            t1 = time.perf_counter()
+            best = min(best, (t1 - t0) / v.size)
+            if t1 >= t_end:
+                break
     finally:
         numba.set_num_threads(threads)
     return best
