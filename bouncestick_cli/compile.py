@@ -88,6 +88,8 @@ def compile_for(scene_path: Path, stream=sys.stderr) -> float:
     try:
         with tempfile.TemporaryDirectory(prefix="bouncestick_compile_") as tmp:
             run_scene(scene, output_dir=Path(tmp) / "out", count=2, pictures=False, progress=None, keep=False)
+        if uncompiled(tracking_kernels()):
+            _prepare_a_small_flow()
         warmup.wait()
         warmup.compile_dem_kernels()  # from the cache the second process wrote (or compiled here if it failed)
     except (SceneError, TrackingError) as exc:
@@ -97,6 +99,20 @@ def compile_for(scene_path: Path, stream=sys.stderr) -> float:
         if tick is not None:
             tick.join()
     return time.perf_counter() - t0
+
+
+def _prepare_a_small_flow() -> None:
+    """Prepare a generated box (no cache): compiles the preparation kernels (tet frames, locator grid, record
+    velocities) when the scene's run did not call them, its prepared mesh being in the cache already (a new
+    environment, an emptied numba cache). Otherwise the next run would print "compiling kernels" for them
+    and a run on another flow would compile them."""
+    import numpy as np
+
+    from tracking import FlowField, meshgen
+
+    mesh = meshgen.box((2, 2, 2), seed=0)
+    mesh.point_data["U"] = np.tile([1.0, 0.0, 0.0], (len(mesh.points), 1))
+    FlowField.from_meshio(mesh, velocity="U")
 
 
 def compile_bytecode(folders=None) -> bool:

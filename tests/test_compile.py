@@ -66,8 +66,16 @@ def test_compile_of_a_missing_scene_is_one_line(arg, words):
 
 
 @pytest.mark.slow
-def test_after_compile_the_first_run_compiles_nothing(tmp_path):
+@pytest.mark.parametrize("meshes", ["empty", "filled"])
+def test_after_compile_the_first_run_compiles_nothing(meshes, tmp_path):
+    """With an empty cache of prepared meshes, and with one that already holds the scene's flow (a new
+    environment, an emptied numba cache): then the scene's run prepares nothing, and the preparation kernels
+    are compiled on a generated box."""
     env = {"NUMBA_CACHE_DIR": str(tmp_path / "numba"), "BOUNCESTICK_CACHE_DIR": str(tmp_path / "meshes")}
+    if meshes == "filled":  # the user's numba cache is warm: only the mesh cache is filled here
+        fill = cli("run", str(SCENE), "--count", "2", "--output", str(tmp_path / "fill"),
+                   env={"BOUNCESTICK_CACHE_DIR": env["BOUNCESTICK_CACHE_DIR"]})
+        assert fill.returncode == 0 and list((tmp_path / "meshes").glob("flow-*")), fill.stderr
     r = cli("compile", env=env, timeout=1800)
     assert r.returncode == 0, r.stderr
     assert "compiling kernels for" in r.stderr  # the cache was empty: it compiled

@@ -313,5 +313,5 @@ def tracking_kernels() -> list:
     """The tracker's compiled entry points (what a run calls from Python)."""
     from . import contact, flow, locate, push
 
-    return [push.push, locate.locate_many, locate.tet_frames, locate._grid_fill, flow._interp,
-            contact.near_wall_flags]
+    return [push.push, locate.locate_many, locate.tet_frames, locate._grid_fill, locate.write_record_velocities,
+            flow._interp, contact.near_wall_flags]
