@@ -239,6 +239,7 @@ def main(argv: list[str] | None = None, parser: argparse.ArgumentParser | None =
     """Parse ``argv`` (default: the command line) with ``parser`` (default: the plugin's commands) and run the
     command; returns the exit status (2 for bad input, with one line on stderr)."""
     parser = make_parser() if parser is None else parser
+    command_line = argv is None  # this process is the command (console script, python -m), not a caller's
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(_join_negative_values(argv))
     with warnings.catch_warnings():  # restored on return (main() may be called from Python, e.g. tests)
@@ -248,14 +249,22 @@ def main(argv: list[str] | None = None, parser: argparse.ArgumentParser | None =
             for category in (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning):
                 warnings.filterwarnings("ignore", category=category)
             warnings.onceregistry.clear()
-        return _run(args)
+        status = _run(args)
+    if command_line:
+        # the process ends next: Python's shutdown would run the cyclic garbage collector over every object left
+        # (numba's typing and compiler objects above all), 0.3-0.4 s of a 2 s run; frozen objects are skipped.
+        # Outputs are already closed (each written to a temporary file and renamed); atexit handlers still run.
+        import gc
+
+        gc.freeze()
+    return status
 
 
 def _run(args) -> int:
-    if args.command in ("impact", "sweep", "run"):  # their kernels call no BLAS (bouncestick/jit_start.py)
-        from .jit_start import start_without_blas
+    if args.command in ("impact", "sweep", "run", "compile"):  # cached kernels load without numba's target
+        from .jit_start import load_cached_kernels_without_target
 
-        start_without_blas()
+        load_cached_kernels_without_target()
     try:
         return args.func(args)
     except InputError as exc:

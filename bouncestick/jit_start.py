@@ -8,6 +8,13 @@ start-up (measured with ``python -X importtime`` and VmRSS), although no kernel 
 builds the target with that import answered "not installed", then lets scipy be imported normally again;
 only numba's own flag stays off, so a kernel that did call ``np.dot`` would fail to compile with numba's
 message "scipy 0.16+ is required for linear algebra". Set ``BOUNCESTICK_NUMBA_BLAS=1`` to skip this.
+
+Loading a cached kernel needs none of those registries: numba's ``Cache.load_overload`` builds the whole target
+anyway (``target_context.refresh()``, 0.4-0.5 s of a warm run's 2 s on the OpenFOAM benchmark's 2 000 parcels),
+although rebuilding a cached kernel only unpickles its object code and links it against the NRT.
+:func:`load_cached_kernels_without_target` makes the load initialise the NRT alone; a kernel that is not in the
+cache still compiles as before, because numba's compiler refreshes both contexts itself
+(``CompilerBase.__init__``).
 """
 
 from __future__ import annotations
@@ -41,4 +48,31 @@ def start_without_blas() -> bool:
         for name in ("scipy.linalg", "scipy"):  # a half-imported package would hide the real one
             if name in sys.modules and getattr(sys.modules[name], "__spec__", None) is None:
                 sys.modules.pop(name, None)
+    return True
+
+
+def load_cached_kernels_without_target() -> bool:
+    """From now on, load numba's cached kernels without building its CPU target's registries (see above); True
+    if installed (False: numba's cache internals are not the ones this was written for, numba 0.58-0.68, so its
+    own loader stays)."""
+    from numba.core import caching
+
+    cache = caching.Cache
+    if getattr(cache.load_overload, "_without_target", False):
+        return True
+    if not (hasattr(cache, "_load_overload") and hasattr(cache, "_guard_against_spurious_io_errors")):
+        return False
+    try:
+        from numba.core.runtime import rtsys
+    except ImportError:
+        return False
+
+    def load_overload(self, sig, target_context):
+        rtsys.initialize(target_context)  # the NRT: the kernels allocate arrays (idempotent)
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+
+    load_overload._without_target = True
+    load_overload.__doc__ = cache.load_overload.__doc__
+    cache.load_overload = load_overload
     return True

@@ -68,7 +68,10 @@ def _compile_notice(scene: Scene, stream) -> None:
         if dem and uncompiled([resolve_batch]) and uncompiled(kernels):
             warmup.start()  # the DEM compiles in a second process while this one compiles the tracker
         kernels.append(resolve_batch)
-    compile_notice(kernels, stream)
+    if compile_notice(kernels, stream):  # they compile: build numba's target without scipy's BLAS (none uses it)
+        from bouncestick.jit_start import start_without_blas
+
+        start_without_blas()
 
 
 def patch_types(scene: Scene, flow: FlowField) -> dict[str, str]:

@@ -41,3 +41,40 @@ def test_the_target_without_blas_gives_the_same_impact_and_scipy_still_works():
     assert usual["started"] is False and usual["have_blas"] is True
     assert fast["result"] == usual["result"]  # the same compiled kernels, bit for bit
     assert fast["solved"] == usual["solved"] == [0.5, 0.25]
+
+
+LIGHT = """
+import json, sys
+from bouncestick.jit_start import load_cached_kernels_without_target
+installed = load_cached_kernels_without_target() if sys.argv[1] == "light" else False
+from bouncestick import ImpactModel
+model = ImpactModel.from_names("NH4", "molybdenum")
+model.impact(diameter=4.9e-6, speed=20.0, angle=60.0)  # the first call loads (or compiles) the cached kernels
+target_built = "numba.np.arraymath" in sys.modules
+r = model.impact(diameter=4.9e-6, speed=20.0, angle=60.0)
+import numba, numpy as np
+
+@numba.njit  # not cached: compiles here, after the cached kernels were loaded without the target
+def total(a):
+    return np.sum(a * 2.0)
+
+print(json.dumps({"installed": installed, "target_built": target_built, "result": [r.stuck, r.cor_n, r.cor_t,
+                  r.omega, r.contact_time], "compiled": total(np.arange(4.0))}))
+"""
+
+
+def _light(mode: str):
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    out = subprocess.run([sys.executable, "-c", LIGHT, mode], capture_output=True, text=True, env=env, timeout=600)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_cached_kernels_load_without_the_target_and_give_the_same_impact():
+    _light("usual")  # fills numba's cache if this checkout has not compiled the DEM yet
+    light, usual = _light("light"), _light("usual")
+    assert light["installed"] and usual["installed"] is False
+    assert light["target_built"] is False  # the kernels came from the cache without numba's registries
+    assert usual["target_built"] is True
+    assert light["result"] == usual["result"]  # the same cached object code, bit for bit
+    assert light["compiled"] == usual["compiled"] == 12.0  # a new kernel still compiles afterwards
