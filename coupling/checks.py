@@ -48,8 +48,12 @@ def flow_arrays_used(scene, flow) -> dict[str, str]:
             have = set(flow.volume.point_data) | set(flow.volume.cell_data)
             key = "epsilon" if "epsilon" in have else "omega" if "omega" in have else None
             if key is None:
+                also = ""
+                if f["k"] not in have:  # e.g. Spalart-Allmaras (nuTilda, nut): no k, no epsilon, no omega
+                    also = (f", nor k ({f['k']!r}): the random walks need the fields of a two-equation RANS model "
+                            f"(k-epsilon, k-omega); a one-equation model such as Spalart-Allmaras gives neither")
                 raise SceneError(f"[physics] dispersion = {scene.physics['dispersion']!r} needs [flow] epsilon or "
-                                 f"omega; {flow.source} has neither ({_list_arrays(flow.volume)})")
+                                 f"omega; {flow.source} has neither{also} ({_list_arrays(flow.volume)})")
             keys[key] = key
     if f["temperature"] is not None:
         keys["temperature"] = f["temperature"]

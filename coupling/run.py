@@ -80,8 +80,14 @@ def patch_types(scene: Scene, flow: FlowField) -> dict[str, str]:
     for key, kind in kinds.items():
         for name in scene.boundaries[key]:
             if name not in flow.patch_names:
+                hint = ""
+                if UNCOVERED in flow.patch_names and name != UNCOVERED:
+                    # foamToVTK writes no 'empty' patch (the front and back of a 2-D case): their faces are here
+                    hint = (f"; boundary faces that no patch of the file covers are the patch {UNCOVERED!r} (a "
+                            f"foamToVTK export leaves out OpenFOAM's 'empty' patches): name it instead, e.g. "
+                            f"symmetry = [\"{UNCOVERED}\"]")
                 raise SceneError(f"[boundaries] {key}: patch {name!r} does not exist; patches are "
-                                 f"{list(flow.patch_names)}")
+                                 f"{list(flow.patch_names)}{hint}")
             out[name] = kind
     if flow.uncovered and UNCOVERED not in out:
         raise SceneError(f"{flow.uncovered}; assign them a type in [boundaries], e.g. walls = [..., "

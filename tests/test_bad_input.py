@@ -435,3 +435,18 @@ def test_temperature_table_not_increasing_in_a_scene(tmp_path, capfd, field_flow
         "youngs_modulus = 70e9", "youngs_modulus = { temperature = [1000.0, 900.0], value = [70e9, 60e9] }"))
     run_fails(tmp_path, capfd, path, needles=["scene.toml", "[materials.sphere].youngs_modulus.temperature",
                                               "strictly increasing", "[1000, 900]"])
+
+
+def test_missing_patch_of_a_file_without_patches_points_to_unnamed(tmp_path, capfd, flows):
+    """A volume file (or foamToVTK's .vtm, which leaves out OpenFOAM's 'empty' patches) has its uncovered boundary
+    faces in the patch 'unnamed': naming the left-out patch says so."""
+    run_fails(tmp_path, capfd, scene(tmp_path, flows / "flow.vtu"),
+              needles=["[boundaries] walls: patch '+x' does not exist", "patches are ['unnamed']",
+                       "leaves out OpenFOAM's 'empty' patches", 'symmetry = ["unnamed"]'])
+
+
+def test_dispersion_on_a_flow_without_k_epsilon_or_omega_names_all_three(tmp_path, capfd, flows):
+    """A one-equation RANS export (Spalart-Allmaras: nuTilda, nut) has none of the random walks' fields."""
+    run_fails(tmp_path, capfd, scene(tmp_path, flows / "flow.msh", physics='dispersion = "drw"'),
+              needles=["dispersion = 'drw' needs [flow] epsilon or omega", "has neither, nor k ('k')",
+                       "two-equation RANS model", "Spalart-Allmaras"])
