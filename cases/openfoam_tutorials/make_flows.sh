@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# Compute two OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
+# Compute three OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
 #
-#   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|all]      (default: all)
+#   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|airFoil2D|all]      (default: all)
 #
 # For each case: copy incompressible/simpleFoam/<name> from the installed tutorials into run/<name>/,
-# blockMesh + simpleFoam (what the tutorial's default Allrun does: these two have no Allrun of their own),
+# blockMesh (airFoil2D ships its mesh: none) + simpleFoam (what the tutorials' Allrun does),
 # keep only the latest time directory, foamToVTK -latestTime (default XML output: VTK/<name>_<T>.vtm
 # + VTK/<name>_<T>/internal.vtu + VTK/<name>_<T>/boundary/<patch>.vtp), touch case.foam.
 # Logs (log.blockMesh, log.simpleFoam, log.foamToVTK) and a summary (make_flows.txt) stay in run/<name>/.
@@ -12,6 +12,7 @@
 # Settings changed from the tutorials (to finish in a few minutes on 2 cores):
 #   pitzDaily : none (endTime 2000, stops on residualControl p 1e-2, U/k/epsilon 1e-3 after ~280 iterations)
 #   squareBend: endTime 500 -> ${SQUAREBEND_END_TIME:-300}, writeInterval -> endTime (112 000 cells, ~0.6 s/iteration)
+#   airFoil2D : writeInterval 50 -> endTime 500 (stops on residualControl after ~310 iterations, ~10 s)
 # Environment: OPENFOAM_TUTORIALS (tutorial root), SQUAREBEND_END_TIME, PITZDAILY_END_TIME.
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
@@ -28,7 +29,7 @@ now() { date +%s.%N; }
 dt() { python3 -c "print(f'{$2 - $1:.1f}')"; }
 
 run_case() {
-    local name=$1 end_time=$2 write_all=$3
+    local name=$1 end_time=$2 write_all=$3 mesh=${4:-blockMesh}
     local src=$TUT/$name dst=$HERE/run/$name
     [ -d "$src" ] || { echo "tutorial not found: $src" >&2; exit 1; }
     echo "== $name"
@@ -43,7 +44,7 @@ run_case() {
     fi
     local t0 t1 t2 t3
     t0=$(now)
-    blockMesh > log.blockMesh 2>&1
+    if [ "$mesh" = blockMesh ]; then blockMesh > log.blockMesh 2>&1; else checkMesh > log.checkMesh 2>&1; fi
     t1=$(now)
     simpleFoam > log.simpleFoam 2>&1
     t2=$(now)
@@ -56,7 +57,8 @@ run_case() {
     touch case.foam
     t3=$(now)
     local ncells
-    ncells=$(sed -n 's/^ *nCells: *//p' log.blockMesh | tail -1)
+    if [ "$mesh" = blockMesh ]; then ncells=$(sed -n 's/^ *nCells: *//p' log.blockMesh | tail -1)
+    else ncells=$(sed -n 's/^ *cells: *//p' log.checkMesh | head -1); fi
     {
         echo "case: $name (tutorial incompressible/simpleFoam/$name, OpenFOAM v1912)"
         echo "cells: $ncells"
@@ -69,7 +71,7 @@ run_case() {
         grep -E "time step continuity errors" log.simpleFoam | tail -1 | sed 's/^/    /'
         echo "foamToVTK wrote:"
         sed -n 's/^ *\(Internal\|Boundary\) *: */    /p' log.foamToVTK
-        echo "wall time: blockMesh $(dt "$t0" "$t1") s, simpleFoam $(dt "$t1" "$t2") s, foamToVTK $(dt "$t2" "$t3") s, total $(dt "$t0" "$t3") s"
+        echo "wall time: $mesh $(dt "$t0" "$t1") s, simpleFoam $(dt "$t1" "$t2") s, foamToVTK $(dt "$t2" "$t3") s, total $(dt "$t0" "$t3") s"
     } | tee make_flows.txt
     cd "$HERE"
 }
@@ -79,8 +81,10 @@ start=$(now)
 case "$what" in
     pitzDaily)  run_case pitzDaily "${PITZDAILY_END_TIME:-}" yes ;;
     squareBend) run_case squareBend "${SQUAREBEND_END_TIME:-300}" no ;;
+    airFoil2D)  run_case airFoil2D 500 no checkMesh ;;
     all)        run_case pitzDaily "${PITZDAILY_END_TIME:-}" yes
-                run_case squareBend "${SQUAREBEND_END_TIME:-300}" no ;;
-    *) echo "usage: $0 [pitzDaily|squareBend|all]" >&2; exit 2 ;;
+                run_case squareBend "${SQUAREBEND_END_TIME:-300}" no
+                run_case airFoil2D 500 no checkMesh ;;
+    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|all]" >&2; exit 2 ;;
 esac
 echo "total wall time: $(dt "$start" "$(now)") s"
