@@ -143,6 +143,17 @@ def _inside(surface, box: np.ndarray, skip_axis: int = -1):
     return surface.extract_cells(np.flatnonzero(inside)).extract_surface(algorithm="dataset_surface")
 
 
+def _clipped(surface, box: np.ndarray, skip_axis: int):
+    """``surface`` cut exactly at ``box`` (3, 2) in the plane of a 2-D section (``skip_axis`` its thin axis): the
+    fluid fill of a zoomed section, whose far-field cells are large (whole cells by their centres, as the wall
+    bands are cut, left a jagged fill on a coarse mesh)."""
+    bounds = np.array(box, float)
+    lo, hi = surface.bounds[2 * skip_axis], surface.bounds[2 * skip_axis + 1]
+    pad = 1.0 + abs(hi - lo)
+    bounds[skip_axis] = (lo - pad, hi + pad)
+    return surface.clip_box(bounds.ravel().tolist(), invert=False, crinkle=False)
+
+
 def _scaled(surface, factor: float):
     out = surface.copy(deep=True)
     out.points = np.asarray(surface.points, float) / factor
@@ -220,7 +231,7 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
         # walls outside the box would come between the camera and the deposit, or fill the picture's edges
         wall = _inside(wall, focus, axis)
         outline = _inside(outline, focus, axis) if outline is not None else None
-        fill = _inside(fill, focus, axis) if fill is not None else None
+        fill = _clipped(fill, focus, axis) if fill is not None else None
         if outside.any():
             deposit = field in DEPOSIT_FIELDS
             notes.append(f"zoomed on 95 % of {'the deposit' if deposit else 'it'}; walls beyond are cut away")

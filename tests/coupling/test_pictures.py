@@ -18,7 +18,7 @@ from coupling.pictures.figure import decade_scale, scaled_label
 from coupling.pictures.mapdata import face_geometry, polygon_geometry, polygons, thin_axis
 from coupling.pictures.overview import outside_note
 from coupling.pictures.profiles import plot_profiles, wall_profiles
-from coupling.pictures.render import _focus_box, render_map, use_log_scale
+from coupling.pictures.render import _clipped, _focus_box, render_map, use_log_scale
 from coupling.pictures.view import choose_view, projected_fraction
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -425,3 +425,14 @@ def test_wide_2d_section_gets_a_picture_of_its_shape(tmp_path):
     round_section = cylinder(n_theta=72, n_z=2, length=1e-3, thin=2)
     render_map(round_section, tmp_path / "round.png")
     assert imread(tmp_path / "round.png").shape[:2] == (900, 1200)
+
+
+def test_zoomed_2d_fluid_fill_is_cut_at_the_box_not_by_whole_cells():
+    """A far field of large cells (two quads 0..10 x 0..10 m) zoomed to a 3 x 2 m box: the fill covers the box
+    exactly (whole cells by their centres would keep both 10 m quads, or neither)."""
+    fill = pv.PolyData(np.array([[0, 0, 0], [5, 0, 0], [10, 0, 0], [0, 10, 0], [5, 10, 0], [10, 10, 0]], float),
+                       faces=np.array([4, 0, 1, 4, 3, 4, 1, 2, 5, 4]))
+    box = np.array([[4.0, 7.0], [1.0, 3.0], [-0.001, 0.001]])
+    cut = _clipped(fill, box, skip_axis=2)
+    assert np.allclose(np.array(cut.bounds).reshape(3, 2)[:2], box[:2])
+    assert cut.area == pytest.approx(6.0)
