@@ -127,36 +127,19 @@ def records(nt, rng):
     return F
 
 
-@numba.njit
-def _pow(a, n):
-    s = 0.0
-    for i in range(n):
-        s += a[i & 1023] ** 0.687
-    return s
+def _throughput(op):
+    """A kernel summing op over independent arguments: the throughput of op, calls overlapping."""
+    @numba.njit
+    def run(a, n):
+        s = 0.0
+        for i in range(n):
+            s += op(a[i & 1023])
+        return s
+    return run
 
 
-@numba.njit
-def _expm1(a, n):
-    s = 0.0
-    for i in range(n):
-        s += math.expm1(-a[i & 1023])
-    return s
-
-
-@numba.njit
-def _exp(a, n):
-    s = 0.0
-    for i in range(n):
-        s += math.exp(-a[i & 1023])
-    return s
-
-
-@numba.njit
-def _log(a, n):
-    s = 0.0
-    for i in range(n):
-        s += math.log(a[i & 1023])
-    return s
+OPS = {"x**0.687 (pow)": numba.njit(lambda x: x**0.687), "expm1": numba.njit(lambda x: math.expm1(-x)),
+       "exp": numba.njit(lambda x: math.exp(-x)), "log": numba.njit(lambda x: math.log(x))}
 
 
 @numba.njit
@@ -187,9 +170,8 @@ def main():
     a = rng.random(1024) * 10 + 0.1
     n = 10_000_000
     print("elementary operations, ns each (one thread; throughput of independent calls, or latency of a chain)")
-    for name, f, fargs in (("x**0.687 (pow)", _pow, (a,)), ("expm1", _expm1, (a,)), ("exp", _exp, (a,)),
-                           ("log", _log, (a,)), ("sqrt, chained", _sqrt_chain, ()),
-                           ("division, chained", _div_chain, ())):
+    kernels = [(name, _throughput(op), (a,)) for name, op in OPS.items()]
+    for name, f, fargs in kernels + [("sqrt, chained", _sqrt_chain, ()), ("division, chained", _div_chain, ())]:
         f(*fargs, 10)
         best = min(_timed(f, *fargs, n) for _ in range(3)) / n * 1e9
         print(f"  {name:<20s} {best:6.1f}")
