@@ -47,11 +47,22 @@ def cmd_run(args) -> int:
     print(f"wall impacts {s['impacts']}" + (f" ({rate:,.0f} per s through the wall model)" if rate else ""))
     print(f"wall time {s['wall_time_s']:.1f} s; results in {result.output_dir}")
     if s["impacts_outside_validity_range"]:
+        trained = "; ".join(f"{patch}: " + ", ".join(_span(k, lo, hi) for k, (lo, hi) in ranges.items())
+                            for patch, ranges in s.get("surrogate_trained_ranges", {}).items())
         print(f"bouncestick: warning: {s['impacts_outside_validity_range']} wall impacts were outside "
-              f"{_counted_range(scene.wall)}", file=sys.stderr)
+              f"{_counted_range(scene.wall)}" + (f"; trained for {trained} (impacts.h5 has each impact's "
+                                                 f"speed and angle)" if trained else ""), file=sys.stderr)
     if _standalone():
         _leave(0)
     return 0
+
+
+def _span(key: str, lo: float, hi: float) -> str:
+    """'speed 0.0146-21.9 m/s' from summary.json's 'speed_m/s': [lo, hi]."""
+    name, _, unit = key.rpartition("_")
+    if unit not in ("m", "m/s", "deg", "K"):  # spin_ratio has no unit
+        name, unit = key, ""
+    return f"{name.replace('_', ' ')} {lo:.3g}-{hi:.3g}{' ' + unit if unit else ''}"
 
 
 def _counted_range(wall) -> str:

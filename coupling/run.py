@@ -470,7 +470,15 @@ def _summary(scene, merger, models, wall_time, n, dep, class_mass, notes, n_chun
         per_d.append(row)
     resolved, seconds, out_of_range = merger.model_stats
     fates = merger.fate_c.sum(axis=0)
-    return {
+    surrogate_ranges = {}  # the trained ranges of each DEM-surrogate wall: what its clamped impacts were outside of
+    for patch, model in models.items():
+        plugin = getattr(model, "plugin", None)
+        if getattr(plugin, "axes", None) is not None and hasattr(plugin, "ranges"):
+            units = {"diameter": "_m", "speed": "_m/s", "angle": "_deg", "spin_ratio": ""}
+            keys = ["diameter", "speed", "angle"] + ["spin_ratio"] * ("spin_ratio" in plugin.axes)
+            keys += [k for k in plugin.ranges if "temperature" in k]  # tables' temperature axes, K
+            surrogate_ranges[patch] = {k + units.get(k, "_K"): list(plugin.ranges[k]) for k in keys}
+    out = {
         "completed": True, "bouncestick_version": __version__,
         "scene": str(scene.path), "injected": int(n),
         "fates": {k: int(fates[FATES.index(k)]) for k in ("stuck", "escaped", "active", "lost")},
@@ -480,6 +488,9 @@ def _summary(scene, merger, models, wall_time, n, dep, class_mass, notes, n_chun
         "lost_particles": [{"reason": r, "position": p} for r, p in merger.lost],
         "notes": list(notes),
     }
+    if surrogate_ranges:
+        out["surrogate_trained_ranges"] = surrogate_ranges
+    return out
 
 
 def fates_table(summary: dict) -> str:

@@ -44,11 +44,14 @@ def test_out_of_range_impacts_are_counted_or_stop_the_run(tmp_path, stagnation_f
     train_for(path, speed=(3.0, 5.0))  # the impacts here are slower
     res = run_scene(load_scene(path), progress=None)
     assert res.summary["impacts_outside_validity_range"] == res.summary["impacts"] > 0
+    (patch, trained), = res.summary["surrogate_trained_ranges"].items()  # what they were clamped into
+    assert trained == {"diameter_m": [1e-6, 4e-6], "speed_m/s": [3.0, 5.0], "angle_deg": [1.0, 90.0]}
     assert main(["run", str(path), "--quiet", "--output", str(tmp_path / "clamped")]) == 0
     warn = [ln for ln in capsys.readouterr().err.splitlines() if "warning" in ln]
     n = res.summary["impacts"]
     assert warn == [f"bouncestick: warning: {n} wall impacts were outside a DEM surrogate's trained range (clamped "
-                    "into it and counted; [wall] surrogate_out_of_range)"]  # not the DEM's validity range
+                    f"into it and counted; [wall] surrogate_out_of_range); trained for {patch}: diameter 1e-06-4e-06 "
+                    "m, speed 3-5 m/s, angle 1-90 deg (impacts.h5 has each impact's speed and angle)"]  # not the DEM's
     path = write_scene(tmp_path, stagnation_flow, WALL + '\nsurrogate_out_of_range = "error"')
     assert main(["run", str(path), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
