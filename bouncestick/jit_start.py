@@ -67,10 +67,15 @@ def load_cached_kernels_without_target() -> bool:
     except ImportError:
         return False
 
+    original = cache.load_overload
+
     def load_overload(self, sig, target_context):
-        rtsys.initialize(target_context)  # the NRT: the kernels allocate arrays (idempotent)
-        with self._guard_against_spurious_io_errors():
-            return self._load_overload(sig, target_context)
+        try:
+            rtsys.initialize(target_context)  # the NRT: the kernels allocate arrays (idempotent)
+            with self._guard_against_spurious_io_errors():
+                return self._load_overload(sig, target_context)
+        except Exception:  # a numba whose cached kernels need more of the target: its own path, target and all
+            return original(self, sig, target_context)
 
     load_overload._without_target = True
     load_overload.__doc__ = cache.load_overload.__doc__

@@ -46,7 +46,16 @@ def test_the_target_without_blas_gives_the_same_impact_and_scipy_still_works():
 LIGHT = """
 import json, sys
 from bouncestick.jit_start import load_cached_kernels_without_target
-installed = load_cached_kernels_without_target() if sys.argv[1] == "light" else False
+installed = load_cached_kernels_without_target() if sys.argv[1] in ("light", "fallback") else False
+if sys.argv[1] == "fallback":  # a numba whose rebuild fails without the target: numba's own path takes over
+    from numba.core import caching
+    rebuild, failed = caching.Cache._load_overload, []
+    def fails_once(self, sig, target_context):
+        if not failed:
+            failed.append(1)
+            raise RuntimeError("needs the target")
+        return rebuild(self, sig, target_context)
+    caching.Cache._load_overload = fails_once
 from bouncestick import ImpactModel
 model = ImpactModel.from_names("NH4", "molybdenum")
 model.impact(diameter=4.9e-6, speed=20.0, angle=60.0)  # the first call loads (or compiles) the cached kernels
@@ -78,3 +87,5 @@ def test_cached_kernels_load_without_the_target_and_give_the_same_impact():
     assert usual["target_built"] is True
     assert light["result"] == usual["result"]  # the same cached object code, bit for bit
     assert light["compiled"] == usual["compiled"] == 12.0  # a new kernel still compiles afterwards
+    fallback = _light("fallback")
+    assert fallback["target_built"] is True and fallback["result"] == usual["result"]
