@@ -47,6 +47,7 @@ from .view import choose_view
 NO_DEPOSIT = "#d9d9d9"       # light grey: wall faces where the field is zero
 CONTEXT = "#9a9a9a"          # the rest of the boundary
 FLUID_FILL = "#eef3f8"       # the fluid region of a 2-D section
+SNAP_DEG = 20.0              # a 2-D section whose flow is this close to a coordinate axis is drawn along that axis
 FLOW_ARROW = "#2b6cb0"
 LOG_DECADES = 2.0            # auto log scale beyond this many decades of positive values
 BAND_PIXELS = 12             # 2-D: width of the wall band in the picture
@@ -347,7 +348,15 @@ def _view(dep, axis: int, flow):
     from the upstream side, seeing the flow across the picture."""
     if axis >= 0:
         direction = np.eye(3)[axis]
-        across = np.cross(direction, flow) if flow is not None else np.zeros(3)
+        right = flow
+        if flow is not None:  # a flow within SNAP_DEG of a coordinate axis (an aerofoil at incidence): that axis
+            # runs left to right, so the picture's axes are the model's; the arrow keeps the flow's own angle
+            inplane = np.array(flow, float)
+            inplane[axis] = 0.0
+            k = int(np.argmax(np.abs(inplane)))
+            if abs(inplane[k]) >= np.cos(np.radians(SNAP_DEG)) * np.linalg.norm(inplane):
+                right = np.sign(inplane[k]) * np.eye(3)[k]
+        across = np.cross(direction, right) if right is not None else np.zeros(3)
         up = across / np.linalg.norm(across) if np.linalg.norm(across) > 1e-6 else np.eye(3)[(axis + 2) % 3]
         return direction, up
     centres, normals, areas = face_geometry(dep)

@@ -18,7 +18,7 @@ from coupling.pictures.figure import decade_scale, scaled_label
 from coupling.pictures.mapdata import face_geometry, polygon_geometry, polygons, thin_axis
 from coupling.pictures.overview import outside_note
 from coupling.pictures.profiles import plot_profiles, wall_profiles
-from coupling.pictures.render import _clipped, _focus_box, render_map, use_log_scale
+from coupling.pictures.render import _clipped, _focus_box, _view, render_map, use_log_scale
 from coupling.pictures.view import choose_view, projected_fraction
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -436,3 +436,15 @@ def test_zoomed_2d_fluid_fill_is_cut_at_the_box_not_by_whole_cells():
     cut = _clipped(fill, box, skip_axis=2)
     assert np.allclose(np.array(cut.bounds).reshape(3, 2)[:2], box[:2])
     assert cut.area == pytest.approx(6.0)
+
+
+def test_2d_section_with_a_flow_near_an_axis_is_drawn_along_the_axis():
+    """An aerofoil at 8 deg incidence: x runs left to right (the picture's axes are the model's, the arrow shows
+    the 8 deg); a flow at 45 deg still runs left to right itself; view along the thin axis z."""
+    def flow_at(deg):
+        return np.array([np.cos(np.radians(deg)), np.sin(np.radians(deg)), 0.0])
+
+    for deg, up in ((8.0, [0.0, 1.0, 0.0]), (-15.0, [0.0, 1.0, 0.0]), (172.0, [0.0, -1.0, 0.0]),
+                    (45.0, [-np.sin(np.radians(45.0)), np.cos(np.radians(45.0)), 0.0])):
+        direction, view_up = _view(None, 2, flow_at(deg))
+        assert np.allclose(direction, [0.0, 0.0, 1.0]) and np.allclose(view_up, up), deg
