@@ -344,8 +344,8 @@ def _add_context(plotter, fill, outline, axis: int, size: float) -> None:
 
 
 def _view(dep, axis: int, flow):
-    """2-D: along the thin axis, flow left to right. 3-D: ``choose_view`` on the deposit (area where none),
-    from the upstream side, seeing the flow across the picture."""
+    """2-D: along the thin axis, flow left to right (or the coordinate axis within SNAP_DEG of it). 3-D:
+    ``choose_view`` on the deposit (area where none), from the upstream side, seeing the flow across the picture."""
     if axis >= 0:
         direction = np.eye(3)[axis]
         right = flow
