@@ -53,8 +53,8 @@ def start_without_blas() -> bool:
 
 def load_cached_kernels_without_target() -> bool:
     """From now on, load numba's cached kernels without building its CPU target's registries (see above); True
-    if installed (False: numba's cache internals are not the ones this was written for, numba 0.58-0.68, so its
-    own loader stays)."""
+    if installed (False: numba's cache lacks the internals this relies on, written against numba 0.68, and its
+    own loader stays; a load that fails this way falls back to that loader too)."""
     from numba.core import caching
 
     cache = caching.Cache
