@@ -265,11 +265,11 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     axis_box, axis_counts = _axis_box(focus)
     corners = _corners(focus)
     size = float(np.ptp(corners, axis=0).max())
-    if flow is not None:
+    corners = np.concatenate([corners, _corners(axis_box)])  # the axes, at round ticks, in the picture too
+    if flow is not None:  # above the axes' round ticks too, not on their top label
         corners = np.concatenate([corners, _flow_arrow(pv, plotter, flow, corners, up, size)])
     else:
         notes.append("flow direction not in the map")
-    corners = np.concatenate([corners, _corners(axis_box)])  # the axes, at round ticks, in the picture too
     aspect = window_size[0] / window_size[1]
     if outside.any():  # the main view on the left, the overview of the whole wall on the right
         height = _fit_camera(plotter, corners, direction, up, parallel=axis >= 0, aspect=aspect,
