@@ -6,7 +6,8 @@ against an older commit, on the same results, in alternating fresh processes.
 
 Each child process draws the pictures as ``bouncestick run`` does (``coupling.run._pictures``, on the
 run's deposition.vtp, boundary.vtp and summary.json) and times, like ``bouncestick run --profile``, the
-plotting imports (matplotlib.pyplot, pyvista.plotting) and the drawing separately. The baseline is that
+plotting imports (matplotlib's figure and Agg canvas; a 3-D map's VTK counts as drawing) and the drawing
+separately. The baseline is that
 commit's bouncestick/, tracking/ and coupling/, extracted with ``git archive`` into a temporary folder and
 put first on PYTHONPATH. Without ``--results`` the shipped case is run once first (with this checkout).
 Printed: the median of the rounds for each, and the ratio baseline / this checkout per round.
@@ -36,13 +37,13 @@ def child(results: Path, out: Path) -> None:
     from coupling.pictures.files import read_surface
     from coupling.run import _pictures
 
-    dep = read_surface(results / "deposition.vtp")
-    boundary = read_surface(results / "boundary.vtp", "flow boundary", needs=("patch", "patch_type"))
+    dep = _as_run_surface(read_surface(results / "deposition.vtp"))
+    boundary = _as_run_surface(read_surface(results / "boundary.vtp", "flow boundary", needs=("patch", "patch_type")))
     summary = json.loads((results / "summary.json").read_text())
     times = {"read the results": time.perf_counter() - t}
     t = time.perf_counter()
-    import matplotlib.pyplot  # noqa: F401  (as coupling/profile.py times them)
-    import pyvista.plotting  # noqa: F401
+    import matplotlib.backends.backend_agg  # noqa: F401  (as coupling/profile.py times them)
+    import matplotlib.figure  # noqa: F401
 
     times["plotting imports"] = time.perf_counter() - t
     t = time.perf_counter()
@@ -50,6 +51,19 @@ def child(results: Path, out: Path) -> None:
     times["drawing"] = time.perf_counter() - t
     times["imports + drawing"] = times["plotting imports"] + times["drawing"]
     print("@@" + json.dumps(times))
+
+
+def _as_run_surface(poly):
+    """The .vtp read back as the surface a run hands to its pictures (coupling.surface.SurfaceMesh, the run's
+    own, since 2026-12-16; its pyvista form before)."""
+    try:
+        from coupling.surface import SurfaceMesh
+    except ImportError:
+        return poly
+    out = SurfaceMesh(poly.points, poly.faces)
+    out.cell_data.update({k: poly.cell_data[k] for k in poly.cell_data})
+    out.field_data.update({k: poly.field_data[k] for k in poly.field_data})
+    return out
 
 
 def baseline_tree(rev: str) -> Path:

@@ -117,8 +117,10 @@ class RunProfile:
 
         def pictures(*a, **k):
             t = time.perf_counter()
-            import matplotlib.pyplot  # noqa: F401
-            import pyvista.plotting  # noqa: F401
+            # what every run's pictures import: matplotlib's figure on an Agg canvas (a 2-D section is drawn with
+            # it too, coupling/pictures/section.py); a 3-D map's VTK and pyvista.plotting count as drawing
+            import matplotlib.backends.backend_agg  # noqa: F401
+            import matplotlib.figure  # noqa: F401
 
             times["pictures: plotting imports"] = time.perf_counter() - t
             t = time.perf_counter()

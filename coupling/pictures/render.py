@@ -91,8 +91,16 @@ def _band_width(dep, axis: int, window_size) -> float:
 
 
 def _band_surface(pv, dep, axis: int, width: float):
-    """2-D: each wall face's edge on the lower plane, widened into the fluid along the wall normal (one quad
-    each). The offset at a vertex is the mean normal of its faces, so neighbouring quads share edges."""
+    """2-D: the wall bands (``band_quads``) as a PolyData of quads."""
+    quads = band_quads(dep, axis, width)
+    n = len(quads)
+    cells = np.column_stack([np.full(n, 4), np.arange(4 * n).reshape(-1, 4)]).ravel()
+    return pv.PolyData(quads.reshape(-1, 3), faces=cells)
+
+
+def band_quads(dep, axis: int, width: float) -> np.ndarray:
+    """2-D: each wall face's edge on the lower plane, widened into the fluid along the wall normal, (F, 4, 3).
+    The offset at a vertex is the mean normal of its faces, so neighbouring quads share edges."""
     start, end = section_segments(dep, axis)
     normals = face_geometry(dep)[1]
     size = max(float(np.ptp(np.asarray(dep.points, float), axis=0).max()), 1e-300)
@@ -104,14 +112,20 @@ def _band_surface(pv, dep, axis: int, width: float):
     mean /= np.maximum(np.linalg.norm(mean, axis=1), 1e-300)[:, None]
     offset = width * mean[node]
     n = len(start)
-    quads = np.stack([start, end, end + offset[n:], start + offset[:n]], axis=1).reshape(-1, 3)
-    cells = np.column_stack([np.full(n, 4), np.arange(4 * n).reshape(-1, 4)]).ravel()
-    return pv.PolyData(quads, faces=cells)
+    return np.stack([start, end, end + offset[n:], start + offset[:n]], axis=1)
 
 
 def _subset(surface, rows):
     """The cells ``rows`` of a surface, as a new PolyData."""
     return surface.extract_cells(np.asarray(rows, np.int64)).extract_surface(algorithm="dataset_surface")
+
+
+def section_fill_rows(boundary, axis: int) -> np.ndarray:
+    """2-D: the boundary faces that make the fluid region of the section, those on the lower plane of ``axis``."""
+    centres, normals, _ = face_geometry(boundary)
+    low = np.asarray(boundary.points)[:, axis].min()
+    size = float(np.ptp(np.asarray(boundary.points), axis=0).max())
+    return np.flatnonzero((np.abs(normals[:, axis]) > 0.99) & (centres[:, axis] < low + 1e-6 * size))
 
 
 def _context(pv, boundary, axis: int):
@@ -121,10 +135,7 @@ def _context(pv, boundary, axis: int):
         return None, None
     kind = np.asarray(boundary.cell_data["patch_type"]) if "patch_type" in boundary.cell_data else None
     if axis >= 0:
-        centres, normals, _ = face_geometry(boundary)
-        low = np.asarray(boundary.points)[:, axis].min()
-        size = float(np.ptp(np.asarray(boundary.points), axis=0).max())
-        rows = np.flatnonzero((np.abs(normals[:, axis]) > 0.99) & (centres[:, axis] < low + 1e-6 * size))
+        rows = section_fill_rows(boundary, axis)
     else:
         rows = np.flatnonzero(kind != WALL) if kind is not None else np.zeros(0, np.int64)
     if len(rows) == 0:
@@ -190,16 +201,26 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     title : text at the top; None: the field and how many particles stuck
     window_size : picture size in pixels; default 1200 x 900, less tall for a 2-D section wider than it is tall
     """
-    use_egl_without_display()
     if path is not None and Path(path).suffix.lower() != ".png":
         raise InputError(f"picture file must end in .png, got {str(path)!r}")
     if path is None and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
         raise InputError("no display to open a window on (DISPLAY is not set); write a picture with --screenshot "
                          "FILE.png")
-    import pyvista as pv
-
     if dep.n_cells == 0:
         raise InputError("the deposition map has no wall faces to draw")
+    if path is not None:  # a 2-D section drawn along coordinate axes: matplotlib, no VTK (coupling/pictures/section.py)
+        from .section import draw_section
+
+        drawn = draw_section(dep, path, field, log, boundary, title, window_size)
+        if drawn is not None:
+            return drawn
+    use_egl_without_display()
+    import pyvista as pv
+
+    if not hasattr(dep, "GetPolys"):  # the run's own surfaces (coupling.surface): VTK needs its own
+        dep = dep.to_pyvista()
+    if boundary is not None and not hasattr(boundary, "GetPolys"):
+        boundary = boundary.to_pyvista()
     values = field_values(dep, field)
     axis = thin_axis(dep)
     size_m = float(np.ptp(np.asarray(dep.points, float), axis=0).max())

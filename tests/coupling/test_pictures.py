@@ -362,7 +362,8 @@ def test_plotting_libraries_imported_only_to_draw():
     """The picture modules (and the run driver that calls them) import neither matplotlib nor VTK's rendering:
     a run without pictures, or any other command, does not pay for them."""
     modules = ["coupling.run", "coupling.cli"] + [f"coupling.pictures.{m}" for m in
-                                                  ("render", "profiles", "capture", "overview", "figure", "files")]
+                                                  ("render", "section", "profiles", "capture", "overview", "figure",
+                                                   "files")]
     code = (f"import sys, {', '.join(modules)}; "
             "print(sorted(m for m in ('matplotlib', 'pyvista.plotting', 'vtkmodules.vtkRenderingCore') "
             "if m in sys.modules))")
@@ -448,3 +449,29 @@ def test_2d_section_with_a_flow_near_an_axis_is_drawn_along_the_axis():
                     (45.0, [-np.sin(np.radians(45.0)), np.cos(np.radians(45.0)), 0.0])):
         direction, view_up = _view(None, 2, flow_at(deg))
         assert np.allclose(direction, [0.0, 0.0, 1.0]) and np.allclose(view_up, up), deg
+
+
+def test_2d_section_along_axes_is_drawn_without_vtk_and_a_turned_one_with_it(tmp_path):
+    """A 2-D section whose flow runs along an axis is drawn with matplotlib (coupling/pictures/section.py): no
+    VTK rendering module is imported, and the picture has the deposit's colours, the map's size, the title;
+    a section whose flow is at 45 deg is turned with it, which VTK's camera draws."""
+    code = (
+        "import sys\n"
+        "from tests.coupling.test_pictures import cylinder, boundary_box\n"
+        "from coupling.pictures.render import render_map\n"
+        "dep = cylinder(n_theta=72, n_z=2, length=1e-3, thin=2, flow=FLOW)\n"
+        "context = boundary_box((-0.03, -0.02, 0.0), (0.06, 0.02, 1e-3), dep)\n"
+        "render_map(dep, sys.argv[1], boundary=context)\n"
+        "print(sorted(m for m in ('pyvista.plotting', 'vtkmodules.vtkRenderingCore') if m in sys.modules))\n")
+    from matplotlib.image import imread
+
+    turned = "['pyvista.plotting', 'vtkmodules.vtkRenderingCore']"
+    for flow, vtk in (((1.0, 0.0, 0.0), "[]"), ((1.0, 1.0, 0.0), turned)):
+        png = tmp_path / f"section_{vtk == '[]'}.png"
+        run = subprocess.run([sys.executable, "-c", code.replace("FLOW", repr(flow)), str(png)], capture_output=True,
+                             text=True, cwd=ROOT, timeout=300, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+        assert run.returncode == 0, run.stderr
+        assert run.stdout.strip().splitlines()[-1] == vtk
+        assert colours_in(png) > 50
+        height, width = imread(png).shape[:2]
+        assert width == 1200 and height >= 560

@@ -1,0 +1,197 @@
+"""A 2-D section's deposition picture drawn with matplotlib: the PNG that a run writes for a one-cell-thick case.
+
+It is the picture that ``render.render_map`` draws with VTK: the wall as coloured bands laid into the fluid, the
+fluid region as a pale fill with its outline, the flow arrow, axes in a length unit that reads well, the colour
+bar, the title and the notes.  It needs no VTK.  pyvista's plotting modules (VTK's rendering, and
+``matplotlib.pyplot``, which pyvista imports) took ~1.2 s of a run to import, and VTK's off-screen render
+~0.8 s, where the two line charts of a run need matplotlib anyway.
+
+``draw_section`` draws a section whose picture axes are coordinate axes: its flow within ``render.SNAP_DEG`` of
+one, or no flow direction in the map.  For any other map it returns None, and ``render_map`` draws it with VTK,
+as it does every interactive window.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+
+from .mapdata import (
+    DEPOSIT_FIELDS,
+    face_geometry,
+    field_label,
+    field_values,
+    flow_direction,
+    length_unit,
+    particle_counts,
+    polygons,
+    thin_axis,
+)
+
+DPI = 100
+# the layout, in pixels: the section between the colour bar and notes below and the title and flow arrow above
+BOTTOM, LEFT, TOP = 180, 90, 100
+BAR = (0.52, 50, 0.44, 22)  # colour bar: left (fraction), bottom (px), width (fraction), height (px)
+
+
+def draw_section(dep, path, field: str = "stuck_mass_per_area", log: bool | None = None, boundary=None,
+                 title: str | None = None, window_size=None) -> Path | None:
+    """The PNG at ``path``; None when ``dep`` is not a 2-D section drawn along coordinate axes (the caller draws
+    it with VTK). ``dep`` and ``boundary`` may be pyvista surfaces or the run's own (coupling.surface)."""
+    from . import render as R
+
+    axis = thin_axis(dep)
+    if axis < 0 or dep.n_cells == 0:
+        return None
+    flow = flow_direction(dep, boundary)
+    direction, up = R._view(dep, axis, flow)
+    right = np.cross(up, direction)
+    kr, ku = int(np.argmax(np.abs(right))), int(np.argmax(np.abs(up)))
+    if abs(right[kr]) < 1.0 - 1e-9 or abs(up[ku]) < 1.0 - 1e-9:
+        return None  # the section is turned with its flow: VTK's camera draws that
+    values = field_values(dep, field)
+    size_m = float(np.ptp(np.asarray(dep.points, float), axis=0).max())
+    unit, factor = length_unit(size_m)
+    window_size = window_size or R._section_window(dep, axis, R.DEFAULT_WINDOW)
+    band = R._band_width(dep, axis, window_size)
+    quads = R.band_quads(dep, axis, band) / factor
+    notes = [f"2-D section; the wall drawn {band / factor:.2g} {unit} thick"]
+    positive = np.isfinite(values) & (values > 0)
+    n = len(quads)
+    flat = quads.reshape(-1, 3)
+    wall = SimpleNamespace(points=flat, faces=np.column_stack([np.full(n, 4), np.arange(4 * n).reshape(-1, 4)]).ravel(),
+                           bounds=tuple(np.column_stack([flat.min(axis=0), flat.max(axis=0)]).ravel()))
+    areas = face_geometry(dep)[2]
+    focus = R._focus_box(wall, np.where(positive, values, 0.0) * areas, every_deposit=True)
+    if not np.allclose(focus, np.array(wall.bounds).reshape(3, 2)):
+        notes.append(f"zoomed on the deposit (all {particle_counts(dep)[1]:,} stuck particles in view); walls "
+                     "beyond are cut away" if field in DEPOSIT_FIELDS else
+                     "zoomed on the faces where it is not zero (all in view); walls beyond are cut away")
+    axis_box, counts = R._axis_box(focus)
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.collections import LineCollection, PolyCollection
+    from matplotlib.colors import LogNorm, Normalize
+    from matplotlib.figure import Figure
+    from matplotlib.patches import FancyArrowPatch
+
+    w, h = window_size
+    fig = Figure(figsize=(w / DPI, h / DPI), dpi=DPI, facecolor="white")
+    FigureCanvasAgg(fig)
+    rise = 0.1 * w * abs(flow @ up) if flow is not None else 0.0  # the arrow's own height on the picture
+    ax = fig.add_axes((LEFT / w, BOTTOM / h, 1.0 - (LEFT + 0.05 * w) / w, 1.0 - (BOTTOM + TOP + rise) / h))
+    ax.set_facecolor("white")
+    _add_fill(ax, boundary, axis, factor, (kr, ku), R, LineCollection, PolyCollection)
+    colours = np.tile(_rgba(R.NO_DEPOSIT), (n, 1))
+    if positive.any():
+        log_scale = R.use_log_scale(values, log)
+        clim, n_labels, fmt = R._colour_range(values[positive], log_scale)
+        norm = LogNorm(*clim) if log_scale else Normalize(*clim)
+        cmap = R._colormap()
+        colours[positive] = cmap(norm(np.clip(values[positive], *clim)))
+    ax.add_collection(PolyCollection(quads[:, :, [kr, ku]], facecolors=colours, edgecolors=colours, linewidths=0.3,
+                                     zorder=2))
+    _axes(ax, axis_box, counts, kr, ku, right[kr] < 0, up[ku] < 0, unit, (w, h), R._thin_labels)
+    box = ax.get_position()
+    if flow is not None:
+        _flow_arrow(fig, box, np.array([flow @ right, flow @ up]), window_size, R.FLOW_ARROW, FancyArrowPatch)
+    else:
+        notes.append("flow direction not in the map")
+    if positive.any():
+        cax = fig.add_axes((BAR[0], BAR[1] / h, BAR[2], BAR[3] / h))
+        from matplotlib.cm import ScalarMappable
+
+        bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), cax=cax, orientation="horizontal")
+        ticks = (np.logspace(np.log10(clim[0]), np.log10(clim[1]), n_labels) if log_scale
+                 else np.linspace(clim[0], clim[1], n_labels))
+        bar.set_ticks(ticks, labels=[fmt % t for t in ticks])
+        bar.ax.tick_params(labelsize=11)
+        bar.outline.set_visible(False)
+        fig.text(BAR[0], (BAR[1] + BAR[3] + 8) / h, field_label(field) + ("   (log scale)" if log_scale else ""),
+                 fontsize=15, va="bottom")
+        if not positive.all():
+            notes.append("light grey: no deposit" if field in DEPOSIT_FIELDS else "light grey: zero")
+    else:
+        fig.text(0.5, 0.05, R._nothing_message(field, dep), fontsize=22, ha="center", va="bottom")
+    fig.text(0.004, 0.995, title if title is not None else R._default_title(field, dep), fontsize=16, va="top")
+    if notes:
+        fig.text(0.004, 0.006, "\n".join(notes), fontsize=10, color="#333333", va="bottom")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=DPI)
+    return path
+
+
+def _rgba(hex_colour: str) -> np.ndarray:
+    h = hex_colour.lstrip("#")
+    return np.array([int(h[i:i + 2], 16) / 255.0 for i in (0, 2, 4)] + [1.0])
+
+
+def _add_fill(ax, boundary, axis, factor, plane, R, LineCollection, PolyCollection) -> None:
+    """The fluid region of the section (the boundary faces on its lower plane), pale, and its outline."""
+    if boundary is None or boundary.n_cells == 0:
+        return
+    rows = R.section_fill_rows(boundary, axis)
+    if len(rows) == 0:
+        return
+    offsets, conn = polygons(boundary)
+    points = np.asarray(boundary.points, float)[:, list(plane)] / factor
+    sizes = offsets[rows + 1] - offsets[rows]
+    edges = []
+    for k in np.unique(sizes):
+        these = rows[sizes == k]
+        verts = conn[offsets[these][:, None] + np.arange(k)]  # (m, k) vertex ids
+        # without antialiasing the cells tile the region without seams, and thousands of them draw faster
+        ax.add_collection(PolyCollection(points[verts], facecolors=R.FLUID_FILL, edgecolors="none",
+                                         antialiased=False, zorder=0))
+        edges.append(np.stack([verts, np.roll(verts, -1, axis=1)], axis=-1).reshape(-1, 2))
+    edges = np.sort(np.concatenate(edges), axis=1)
+    key = edges[:, 0] * (int(edges.max()) + 1) + edges[:, 1]
+    unique, first, count = np.unique(key, return_index=True, return_counts=True)
+    outline = edges[first[count == 1]]  # edges of one face only: the region's outline (walls, inlet, outlet)
+    ax.add_collection(LineCollection(points[outline], colors=R.CONTEXT, linewidths=1.2, zorder=3))
+
+
+def _axes(ax, box, counts, kr, ku, flip_x, flip_y, unit, size, thin) -> None:
+    """Round ticks on the box's two in-plane axes, a label every 60 pixels at most (``thin``: render's
+    ``_thin_labels``), titled 'x (mm)'; only the left and bottom spines."""
+    names = "xyz"
+    ax.set_xlim(*(box[kr][::-1] if flip_x else box[kr]))
+    ax.set_ylim(*(box[ku][::-1] if flip_y else box[ku]))
+    ax.set_aspect("equal", adjustable="box", anchor="C")
+    ax.apply_aspect()  # the axes' size on the picture, for the number of labels
+    pos = ax.get_position()
+    ax.set_xticks(np.linspace(box[kr, 0], box[kr, 1], thin(counts[kr], int(pos.width * size[0] // 60) + 1)))
+    ax.set_yticks(np.linspace(box[ku, 0], box[ku, 1], thin(counts[ku], int(pos.height * size[1] // 45) + 1)))
+    ax.xaxis.set_major_formatter(_formatter())
+    ax.yaxis.set_major_formatter(_formatter())
+    ax.set_xlabel(f"{names[kr]} ({unit})", fontsize=13)
+    ax.set_ylabel(f"{names[ku]} ({unit})", fontsize=13)
+    ax.tick_params(labelsize=12, direction="out")
+    for side in ("top", "right"):
+        ax.spines[side].set_visible(False)
+
+
+def _formatter():
+    from matplotlib.ticker import FuncFormatter
+
+    return FuncFormatter(lambda v, _: f"{v:.4g}".replace("-", "\u2212"))
+
+
+def _flow_arrow(fig, box, flow2, window_size, colour, FancyArrowPatch) -> None:
+    """An arrow along the flow (its angle on the picture), above the section's upstream end, labelled 'flow'."""
+    f = flow2 / max(np.linalg.norm(flow2), 1e-300)
+    w, h = window_size
+    length = 0.1 * w  # pixels
+    tail = np.array([box.x0 * w + 0.02 * w, box.y1 * h + 30 + max(0.0, -f[1]) * length])
+    head = tail + length * f
+    if f[0] < 0:  # a flow to the left starts at the right end
+        tail, head = tail + np.array([box.width * w - 0.04 * w, 0.0]), head + np.array([box.width * w - 0.04 * w, 0.0])
+    fig.add_artist(FancyArrowPatch(tuple(tail / (w, h)), tuple(head / (w, h)), transform=fig.transFigure,
+                                   arrowstyle="simple,head_length=1.2,head_width=1.2,tail_width=0.45",
+                                   mutation_scale=14, color=colour))
+    mid = 0.5 * (tail + head) / (w, h)
+    fig.text(mid[0], mid[1] + (14 + 0.5 * abs(f[1]) * length) / h, "flow", color=colour, fontsize=13,
+             fontweight="bold", ha="center", va="bottom")
