@@ -18,6 +18,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from . import render as R
 from .mapdata import (
     DEPOSIT_FIELDS,
     face_geometry,
@@ -40,8 +41,6 @@ def draw_section(dep, path, field: str = "stuck_mass_per_area", log: bool | None
                  title: str | None = None, window_size=None) -> Path | None:
     """The PNG at ``path``; None when ``dep`` is not a 2-D section drawn along coordinate axes (the caller draws
     it with VTK). ``dep`` and ``boundary`` may be pyvista surfaces or the run's own (coupling.surface)."""
-    from . import render as R
-
     axis = thin_axis(dep)
     if axis < 0 or dep.n_cells == 0:
         return None
@@ -72,10 +71,10 @@ def draw_section(dep, path, field: str = "stuck_mass_per_area", log: bool | None
     axis_box, counts = R._axis_box(focus)
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.collections import LineCollection, PolyCollection
-    from matplotlib.colors import LogNorm, Normalize
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.collections import PolyCollection
+    from matplotlib.colors import LogNorm, Normalize, to_rgba
     from matplotlib.figure import Figure
-    from matplotlib.patches import FancyArrowPatch
 
     w, h = window_size
     fig = Figure(figsize=(w / DPI, h / DPI), dpi=DPI, facecolor="white")
@@ -83,8 +82,8 @@ def draw_section(dep, path, field: str = "stuck_mass_per_area", log: bool | None
     rise = 0.1 * w * abs(flow @ up) if flow is not None else 0.0  # the arrow's own height on the picture
     ax = fig.add_axes((LEFT / w, BOTTOM / h, 1.0 - (LEFT + 0.05 * w) / w, 1.0 - (BOTTOM + TOP + rise) / h))
     ax.set_facecolor("white")
-    _add_fill(ax, boundary, axis, factor, (kr, ku), R, LineCollection, PolyCollection)
-    colours = np.tile(_rgba(R.NO_DEPOSIT), (n, 1))
+    _add_fill(ax, boundary, axis, factor, (kr, ku))
+    colours = np.tile(to_rgba(R.NO_DEPOSIT), (n, 1))
     if positive.any():
         log_scale = R.use_log_scale(values, log)
         clim, n_labels, fmt = R._colour_range(values[positive], log_scale)
@@ -93,16 +92,14 @@ def draw_section(dep, path, field: str = "stuck_mass_per_area", log: bool | None
         colours[positive] = cmap(norm(np.clip(values[positive], *clim)))
     ax.add_collection(PolyCollection(quads[:, :, [kr, ku]], facecolors=colours, edgecolors=colours, linewidths=0.3,
                                      zorder=2))
-    _axes(ax, axis_box, counts, kr, ku, right[kr] < 0, up[ku] < 0, unit, (w, h), R._thin_labels)
+    _axes(ax, axis_box, counts, kr, ku, right[kr] < 0, up[ku] < 0, unit, (w, h))
     box = ax.get_position()
     if flow is not None:
-        _flow_arrow(fig, box, np.array([flow @ right, flow @ up]), window_size, R.FLOW_ARROW, FancyArrowPatch)
+        _flow_arrow(fig, box, np.array([flow @ right, flow @ up]), window_size)
     else:
         notes.append("flow direction not in the map")
     if positive.any():
         cax = fig.add_axes((BAR[0], BAR[1] / h, BAR[2], BAR[3] / h))
-        from matplotlib.cm import ScalarMappable
-
         bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), cax=cax, orientation="horizontal")
         ticks = (np.logspace(np.log10(clim[0]), np.log10(clim[1]), n_labels) if log_scale
                  else np.linspace(clim[0], clim[1], n_labels))
@@ -124,13 +121,10 @@ def draw_section(dep, path, field: str = "stuck_mass_per_area", log: bool | None
     return path
 
 
-def _rgba(hex_colour: str) -> np.ndarray:
-    h = hex_colour.lstrip("#")
-    return np.array([int(h[i:i + 2], 16) / 255.0 for i in (0, 2, 4)] + [1.0])
-
-
-def _add_fill(ax, boundary, axis, factor, plane, R, LineCollection, PolyCollection) -> None:
+def _add_fill(ax, boundary, axis, factor, plane) -> None:
     """The fluid region of the section (the boundary faces on its lower plane), pale, and its outline."""
+    from matplotlib.collections import LineCollection, PolyCollection
+
     if boundary is None or boundary.n_cells == 0:
         return
     rows = R.section_fill_rows(boundary, axis)
@@ -154,9 +148,10 @@ def _add_fill(ax, boundary, axis, factor, plane, R, LineCollection, PolyCollecti
     ax.add_collection(LineCollection(points[outline], colors=R.CONTEXT, linewidths=1.2, zorder=3))
 
 
-def _axes(ax, box, counts, kr, ku, flip_x, flip_y, unit, size, thin) -> None:
-    """Round ticks on the box's two in-plane axes, a label every 60 pixels at most (``thin``: render's
-    ``_thin_labels``), titled 'x (mm)'; only the left and bottom spines."""
+def _axes(ax, box, counts, kr, ku, flip_x, flip_y, unit, size) -> None:
+    """Round ticks on the box's two in-plane axes, a label every 60 pixels at most (as render's VTK axes), titled
+    'x (mm)'; only the left and bottom spines."""
+    thin = R._thin_labels
     names = "xyz"
     ax.set_xlim(*(box[kr][::-1] if flip_x else box[kr]))
     ax.set_ylim(*(box[ku][::-1] if flip_y else box[ku]))
@@ -180,8 +175,11 @@ def _formatter():
     return FuncFormatter(lambda v, _: f"{v:.4g}".replace("-", "\u2212"))
 
 
-def _flow_arrow(fig, box, flow2, window_size, colour, FancyArrowPatch) -> None:
+def _flow_arrow(fig, box, flow2, window_size) -> None:
     """An arrow along the flow (its angle on the picture), above the section's upstream end, labelled 'flow'."""
+    from matplotlib.patches import FancyArrowPatch
+
+    colour = R.FLOW_ARROW
     f = flow2 / max(np.linalg.norm(flow2), 1e-300)
     w, h = window_size
     length = 0.1 * w  # pixels
