@@ -198,16 +198,23 @@ class WallIndex:
     """Wall triangles (coordinates, unit normals into the fluid, boxes) and their grid."""
 
     def __init__(self, points, btri, btri_normal, wall_mask, domain_lo, domain_hi):
-        self.ids = np.nonzero(wall_mask)[0]
+        self.ids = ids = np.nonzero(wall_mask)[0]
         nb = len(btri)
-        self.TRI = np.ascontiguousarray(points[btri].reshape(nb, 9))
+        # Indexed by boundary triangle, filled for the wall triangles only: the sweeps and the near-wall flags read
+        # no other row (grid items are wall triangles), and a run's walls are usually a small part of its boundary
+        # (the cylinder case: 384 of 85 232 triangles; filling every row was 23 ms of each run's start-up).
+        # np.zeros maps fresh pages, so the rows never written cost no memory.
+        self.TRI = np.zeros((nb, 9))
+        self.TRI[ids] = points[btri[ids]].reshape(len(ids), 9)
         self.TN = np.ascontiguousarray(btri_normal)
-        # (corner by corner: one gather, and elementwise min/max of three (nb, 3) arrays instead of a reduction
-        # along the middle axis of (nb, 3, 3) twice, 4x faster)
-        a, b, c = self.TRI[:, 0:3], self.TRI[:, 3:6], self.TRI[:, 6:9]
-        self.tlo = np.minimum(np.minimum(a, b), c)
-        self.thi = np.maximum(np.maximum(a, b), c)
-        n = max(len(self.ids), 1)
+        # (corner by corner: one gather, and elementwise min/max of three (n, 3) arrays instead of a reduction
+        # along the middle axis of (n, 3, 3) twice, 4x faster)
+        a, b, c = self.TRI[ids, 0:3], self.TRI[ids, 3:6], self.TRI[ids, 6:9]
+        self.tlo = np.zeros((nb, 3))
+        self.thi = np.zeros((nb, 3))
+        self.tlo[ids] = np.minimum(np.minimum(a, b), c)
+        self.thi[ids] = np.maximum(np.maximum(a, b), c)
+        n = max(len(ids), 1)
         self.grid = Grid.build(self.tlo[self.ids], self.thi[self.ids], domain_lo, domain_hi, 4 * n)
         # grid items are indices into ids: map them to triangle ids
         self.grid.items = self.ids[self.grid.items] if len(self.ids) else self.grid.items
