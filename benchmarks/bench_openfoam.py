@@ -26,8 +26,9 @@ Physics on each side, as close as the two codes allow:
 
 Timed, alternating OpenFOAM and bouncestick round by round: the whole process (wall time, peak RSS from
 wait4), and the loop each reports: OpenFOAM from its "Starting time loop" line to "End" (timestamps of its
-output lines as they arrive), bouncestick the tracking (push and wall model) from the start-up benchmark's timers
-(benchmarks/bench_startup.py, which runs ``bouncestick run`` with timers around the driver's steps).
+output lines as they arrive), bouncestick the tracking (push and wall model: ``phase_times_s.tracking`` of the run's
+summary.json).  Our whole process is the plain command a user types, ``bouncestick run SCENE --output DIR --quiet``
+(``python -m bouncestick_cli``, the entry point's module: no wrapper, no profiler).
 bouncestick runs warm, as after the README's install command: numba's kernels, the prepared mesh and the modules'
 Python bytecode are cached (a first run is timed separately).
 Capture (stuck / injected) per diameter is compared with its binomial standard error.
@@ -330,15 +331,13 @@ def run_openfoam(case: Path):
 
 def run_ours(scene: Path, out: Path, cache_dir: Path):
     env = dict(os.environ, BOUNCESTICK_CACHE_DIR=str(cache_dir))
-    cmd = [sys.executable, str(ROOT / "benchmarks" / "bench_startup.py"), "--child", "--scene", str(scene),
-           "--output", str(out), "--cache", "on"]
-    wall, rss, _, text = timed_process(cmd, env)
-    line = next(x for x in text.splitlines() if x.startswith("@@"))
-    times = json.loads(line[2:])["times"]
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
+    cmd = [sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--output", str(out), "--quiet"]
+    wall, rss, _, _ = timed_process(cmd, env)
     summary = json.loads((out / "summary.json").read_text())
     stuck = [row["stuck"] for row in summary["per_diameter"]]
-    return {"wall": wall, "cpu": timed_process.cpu, "rss": rss, "loop": times["tracking (total)"], "stuck": stuck,
-            "flow": times.get("flow (total)"), "fates": summary["fates"]}
+    return {"wall": wall, "cpu": timed_process.cpu, "rss": rss, "loop": summary["phase_times_s"]["tracking"],
+            "stuck": stuck, "fates": summary["fates"]}
 
 
 def main():

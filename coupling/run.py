@@ -255,6 +255,7 @@ def run_scene(scene: Scene, output_dir=None, count=None, seed=None, progress=sys
             progress.write(f"resuming: {ckpt.resumed} of {len(plan)} chunks are checkpointed\n" if ckpt.resumed
                            else "resuming: no checkpoint of this run; starting from the beginning\n")
         _die_here_for_tests("tracking")
+        t_track = time.perf_counter()
         merger = Merger(staging.folder, engine, _run_attributes(scene, models), keep)
         if cluster is None:
             _run_in_process(engine, plan, ckpt, merger, progress)
@@ -263,6 +264,7 @@ def run_scene(scene: Scene, output_dir=None, count=None, seed=None, progress=sys
 
             run_on_dask(cluster, plan, ckpt, merger, progress, engine.n)
         merger.close()
+        phases = {"set_up": round(t_track - t_start, 3), "tracking": round(time.perf_counter() - t_track, 3)}
         tmp = staging.folder
         mass_c = engine.class_mass
         dep = merger.deposition(scene.particles["mass_flow_rate"], mass_c)
@@ -273,6 +275,7 @@ def run_scene(scene: Scene, output_dir=None, count=None, seed=None, progress=sys
         boundary = _boundary(engine.flow, engine.types)
         summary = _summary(scene, merger, models, time.perf_counter() - t_start, engine.n, dep, mass_c,
                            engine.flow.notes, len(plan))
+        summary["phase_times_s"] = phases
         dep.save(tmp / "deposition.vtp")
         _die_here_for_tests("writing")
         boundary.save(tmp / "boundary.vtp")

@@ -20,7 +20,7 @@ from .conftest import channel_scene, sigint_as_on_a_terminal
 # three diameter classes of 10: three injection blocks, three chunks of --chunk-size 10
 SCENE = channel_scene(diameters="[20e-6, 30e-6, 40e-6]", count=10, max_time=0.3).replace(
     'model = "stick"', 'model = "restitution"\ne_n = 0.6\ne_t = 0.9')
-VOLATILE = ("wall_time_s", "wall_model_impacts_per_s", "chunks")  # chunks: asserted where it matters
+VOLATILE = ("wall_time_s", "phase_times_s", "wall_model_impacts_per_s", "chunks")  # chunks: asserted where it matters
 
 
 def run(scene, out, *extra, kill_at=None):
