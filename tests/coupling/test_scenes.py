@@ -158,6 +158,9 @@ def test_shipped_scene_mass_balance_and_outputs(tmp_path, scene_path):
     assert sum(p["stuck"] for p in s["per_patch"].values()) == s["fates"]["stuck"]
     assert sum(p["escaped"] for p in s["per_patch"].values()) == s["fates"]["escaped"]
     assert json.loads((tmp_path / "summary.json").read_text())["fates"] == s["fates"]
+    phases = s["phase_times_s"]  # set-up and tracking: parts of the run's wall time, in order
+    assert set(phases) == {"set_up", "tracking"} and min(phases.values()) > 0
+    assert phases["set_up"] + phases["tracking"] <= s["wall_time_s"] + 0.002  # each rounded to 1 ms
     imp = read_impacts_h5(tmp_path / "impacts.h5")
     assert len(imp["particle"]) == s["impacts"] == sum(p["impacts"] for p in s["per_patch"].values())
     import pyvista as pv
