@@ -178,32 +178,38 @@ def read_volume(path, patch_array=None):
 
 
 # ---------------------------------------------------------------------- decomposition
-def _fan(faces, points=None, rtol=1e-8):
+def _fan(faces, points=None, rtol=1e-4):
     """Fan-triangulate faces (n, k): returns (n, k-2, 3).
 
     The apex is the face's smallest vertex index (so the two cells sharing a face split it identically), unless
-    that fan has a triangle of (near) zero area, as it does where three consecutive vertices are collinear
-    (polyDualMesh and snappyHexMesh write such faces): then the apex is the smallest vertex whose fan has none,
-    the same choice for both cells since it depends only on the face (OpenFOAM's tet decomposition likewise
-    chooses a face base point that gives valid tets, polyMeshTetDecomposition::findBasePoint).
+    that fan has a sliver, a triangle of less than rtol of the face's area, as it does where three consecutive
+    vertices are (nearly) collinear: the hanging mid-edge points of refineHexMesh and snappyHexMesh, and
+    polyDualMesh's faces.  Then the apex is the vertex whose fan's smallest triangle is largest (ties: the
+    smallest index), the same choice for both cells since it depends only on the face (OpenFOAM's tet
+    decomposition likewise chooses a face base point that gives valid tets, polyMeshTetDecomposition::
+    findBasePoint).  The threshold is not a round-off one: coordinates read as float32 (OpenFOAM's and many VTK
+    readers) put a collinear point ~1e-7 of the coordinates off its line, and the sliver tet fanned from it (a
+    barycentric frame ~1e4 times too steep, pipeCyclic's refined cells) made the walk step back and forth
+    between it and its neighbour until it gave up.
     """
     n, k = faces.shape
     rot = np.argmin(faces, axis=1)
     tris = _fan_from(faces, rot)
     if points is None or k == 3:
         return tris
-    bad = _degenerate_fans(tris, points, rtol)
+    smallest, total = _fan_areas(tris, points)
+    bad = smallest <= rtol * total
     if bad.any():
-        order = np.argsort(faces[bad], axis=1)  # candidate apexes by increasing vertex index
         sub = faces[bad]
+        order = np.argsort(sub, axis=1, kind="stable")  # candidate apexes by increasing vertex index
         best = order[:, 0].copy()
-        found = np.zeros(len(sub), dtype=bool)
+        best_q = smallest[bad]
         for c in range(1, k):
-            cand = np.where(found, best, order[:, c])
-            ok = ~_degenerate_fans(_fan_from(sub, cand), points, rtol)
-            best = np.where(~found & ok, cand, best)
-            found |= ok
-        rot[np.flatnonzero(bad)] = best  # faces with no valid apex keep a fan; the volume check reports them
+            q = _fan_areas(_fan_from(sub, order[:, c]), points)[0]
+            better = q > best_q
+            best = np.where(better, order[:, c], best)
+            best_q = np.where(better, q, best_q)
+        rot[np.flatnonzero(bad)] = best  # a face with no good apex keeps its best fan; the volume check reports it
         tris = _fan_from(faces, rot)
     return tris
 
@@ -219,11 +225,14 @@ def _fan_from(faces, rot):
     return tris
 
 
-def _degenerate_fans(tris, points, rtol):
-    """Faces (rows of a fan) with a triangle whose area is below rtol times the face's total."""
-    a, b, c = (points[tris[:, :, i]] for i in range(3))
-    area = np.linalg.norm(np.cross(b - a, c - a), axis=2)
-    return np.any(area <= rtol * np.maximum(area.sum(axis=1, keepdims=True), 1e-300), axis=1)
+def _fan_areas(tris, points):
+    """Per face (row of a fan): (its smallest triangle's area, the total), bit for bit the same from both cells of
+    the face (each triangle's vertices taken in index order, the areas summed in increasing order), so that the
+    two cells choose the same apex even where two apexes tie."""
+    t = np.sort(tris, axis=2)
+    a, b, c = (points[t[:, :, i]] for i in range(3))
+    area = np.linalg.norm(np.cross(b - a, c - a), axis=2) / 2.0
+    return area.min(axis=1), np.sort(area, axis=1).sum(axis=1)
 
 
 @dataclass

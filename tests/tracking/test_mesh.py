@@ -4,7 +4,7 @@ import pytest
 import pyvista as pv
 
 from tracking import FlowField, FlowFieldError, MeshError, PatchError, Tracker, meshgen
-from tracking.mesh import VolumeMesh, decompose
+from tracking.mesh import VolumeMesh, _fan, decompose
 
 
 def test_mixed_box_decomposition_is_conforming_and_exact(unit_box):
@@ -165,3 +165,25 @@ def test_cell_data_modes_and_xdmf(tmp_path):
     with pytest.raises(FlowFieldError, match="cell_data_to_points=False needs"):
         m.point_data["V"] = np.zeros((len(m.points), 3))
         FlowField.from_meshio(m, velocity="V", cell_data_to_points=False)
+
+
+def test_fan_avoids_slivers_the_same_way_from_both_sides():
+    """A quad face whose edge 0-1 carries a hanging mid-edge point (refineHexMesh), nudged off the edge by float32
+    round-off (~1e-7 of the coordinates): fanned from its smallest vertex it has a sliver (a triangle of ~1e-7 of
+    the face's area, whose tet made the walk bounce between two tets); the fan chosen instead has none, and the
+    two cells of the face, which list its vertices in opposite orders, get the same triangles."""
+    x = 10.0  # coordinates of ~10 m: float32 rounding ~1e-6 m
+    pts = np.array([[x, 0.0, 0.0], [x + 0.1, 0.0, 0.0], [x + 0.1, 0.1, 0.0], [x, 0.1, 0.0],
+                    [x + 0.05, 1e-7 * x, 0.0]])  # 4: the hanging point on edge 0-1, off by float32 round-off
+    face = np.array([[0, 4, 1, 2, 3]])
+    old = np.array([[0, 4, 1], [0, 1, 2], [0, 2, 3]])  # the smallest-vertex fan: (0, 4, 1) is the sliver
+
+    def areas(tris):
+        a, b, c = (pts[tris[:, i]] for i in range(3))
+        return np.linalg.norm(np.cross(b - a, c - a), axis=1) / 2
+
+    assert 1e-8 < areas(old).min() / areas(old).sum() < 1e-4  # above the old threshold (1e-8), a sliver all the same
+    tris = _fan(face, pts)[0]
+    assert areas(tris).min() / areas(tris).sum() > 0.1
+    back = _fan(face[:, ::-1].copy(), pts)[0]
+    assert sorted(map(sorted, tris.tolist())) == sorted(map(sorted, back.tolist()))
