@@ -27,10 +27,10 @@ from .mesh import (
     unpack_tetmesh,
 )
 
-PATCH_KINDS = ("wall", "inlet", "outlet", "symmetry")
+PATCH_KINDS = ("wall", "inlet", "outlet", "symmetry", "periodic")
 UNCOVERED = "unnamed"  # the patch of the boundary faces that no patch of the file or patch files covers
 OPENFOAM_TYPES = {"wall": "wall", "symmetryPlane": "symmetry", "symmetry": "symmetry", "empty": "symmetry",
-                  "wedge": "symmetry", "patch": None}
+                  "wedge": "symmetry", "patch": None, "cyclic": "periodic", "cyclicAMI": "periodic"}
 
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)

@@ -222,6 +222,54 @@ def locate_point(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     return best
 
 
+@numba.njit(cache=True, error_model="numpy")
+def locate_into(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
+    """The tet at a point that may lie a round-off outside the mesh, and the point moved into it.
+
+    For the periodic image of a crossing point (tracking/periodic.py): the two patches of a pair agree only to the
+    precision of the file's coordinates (float32 from OpenFOAM's and many VTK readers: ~1e-7 of the coordinates,
+    more than locate_point's tolerance in small cells).  The grid bin is clamped into the grid; among its tets,
+    the one whose least barycentric coordinate is largest, if that is >= -tol; x is moved to the point of that
+    tet's closure with the negative coordinates set to 0 and the others scaled to sum 1 (a shift of the order of
+    the mismatch).  Returns the tet, or -1 (x unchanged)."""
+    i = min(max(int((x[0] - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
+    j = min(max(int((x[1] - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
+    k = min(max(int((x[2] - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
+    b = (i * g_dims[1] + j) * g_dims[2] + k
+    lam = np.empty(4)
+    best = -1
+    bestv = -np.inf
+    for q in range(g_start[b], g_start[b + 1]):
+        t = g_items[q]
+        bary(F, t, x[0], x[1], x[2], lam)
+        m = min(min(lam[0], lam[1]), min(lam[2], lam[3]))
+        if m > bestv:
+            bestv = m
+            best = t
+    if best < 0 or bestv < -tol:
+        return -1
+    if bestv >= 0.0:
+        return best
+    bary(F, best, x[0], x[1], x[2], lam)
+    tot = 0.0
+    for q in range(4):
+        lam[q] = max(lam[q], 0.0)
+        tot += lam[q]
+    # x = x0 + J (lam1, lam2, lam3), J the inverse of the frame's matrix (its rows in F[t, 3:12])
+    m00, m01, m02 = F[best, 3], F[best, 4], F[best, 5]
+    m10, m11, m12 = F[best, 6], F[best, 7], F[best, 8]
+    m20, m21, m22 = F[best, 9], F[best, 10], F[best, 11]
+    det = m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20)
+    l1, l2, l3 = lam[1] / tot, lam[2] / tot, lam[3] / tot
+    x[0] = F[best, 0] + ((m11 * m22 - m12 * m21) * l1 - (m01 * m22 - m02 * m21) * l2
+                         + (m01 * m12 - m02 * m11) * l3) / det
+    x[1] = F[best, 1] + (-(m10 * m22 - m12 * m20) * l1 + (m00 * m22 - m02 * m20) * l2
+                         - (m00 * m12 - m02 * m10) * l3) / det
+    x[2] = F[best, 2] + ((m10 * m21 - m11 * m20) * l1 - (m00 * m21 - m01 * m20) * l2
+                         + (m00 * m11 - m01 * m10) * l3) / det
+    return best
+
+
 @numba.njit(cache=True, error_model="numpy", parallel=True)
 def locate_many(X, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     out = np.empty(X.shape[0], dtype=np.int64)

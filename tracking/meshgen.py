@@ -222,3 +222,20 @@ def annulus(shape=(12, 48, 1), r_in=1.0, r_out=5.0, height=0.2, grading=1.0, jit
 
     return mixed_block(shape, kinds_default if kinds is None else kinds, mapping, periodic_j=True,
                        jitter=jitter, seed=seed, patch_of=patch_of)
+
+
+def sector(shape=(8, 12, 1), r_in=1.0, r_out=5.0, height=0.2, angle_deg=90.0, jitter=0.06, seed=0):
+    """A mixed-element sector of an annulus around the z axis, from theta = 0 to angle_deg; patches 'inner',
+    'outer', 'bottom', 'top', 'side1' (theta = 0) and 'side2' (theta = angle_deg): a rotationally periodic
+    passage when the sides are joined."""
+    nx, ny, nz = shape
+    span = np.radians(angle_deg)
+
+    def mapping(u, v, w):
+        r = r_in + (r_out - r_in) * u
+        return r * np.cos(span * v), r * np.sin(span * v), height * w
+
+    def patch_of(centre, label):
+        return {"-x": "inner", "+x": "outer", "-y": "side1", "+y": "side2", "-z": "bottom", "+z": "top"}[label]
+
+    return mixed_block(shape, box_kinds(nx), mapping, jitter=jitter, seed=seed, patch_of=patch_of)

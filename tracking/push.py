@@ -40,7 +40,7 @@ from .forces import (
     thermophoresis_coeff,
 )
 from .integrate import etd, phi
-from .locate import MAX_WALK, locate_point, prefetch_row, walk
+from .locate import MAX_WALK, locate_into, locate_point, prefetch_row, walk
 
 
 @intrinsic
@@ -59,16 +59,18 @@ def _cycles(typingctx):
 # particle status
 ACTIVE, CONTACT, ESCAPED, STUCK, LOST, TIMEUP, STEPLIMIT = 0, 1, 2, 3, 4, 5, 6
 # lost reasons
-LOST_NONE, LOST_WALK, LOST_INJECT, LOST_NONFINITE = 0, 1, 2, 3
+LOST_NONE, LOST_WALK, LOST_INJECT, LOST_NONFINITE, LOST_PERIODIC = 0, 1, 2, 3, 4
 LOST_REASONS = {
     LOST_WALK: "the walk through the mesh failed and the end point could not be located (left the mesh "
                "through a face that is not a boundary)",
     LOST_INJECT: "injection point is not inside the mesh",
     LOST_NONFINITE: "non-finite velocity or step (NaN/inf)",
+    LOST_PERIODIC: "the periodic image of the point where it left through a periodic patch is not inside the mesh",
 }
 # boundary types
-WALL, INLET, OUTLET, SYMMETRY = 0, 1, 2, 3
-PATCH_TYPES = {"wall": WALL, "inlet": INLET, "outlet": OUTLET, "symmetry": SYMMETRY}
+# PERIODIC + j: a face of a periodic patch whose crossing maps by row j of the table ptab (tracking/periodic.py)
+WALL, INLET, OUTLET, SYMMETRY, PERIODIC = 0, 1, 2, 3, 4
+PATCH_TYPES = {"wall": WALL, "inlet": INLET, "outlet": OUTLET, "symmetry": SYMMETRY, "periodic": PERIODIC}
 # integer parameters
 (IP_DRAG, IP_SLIP, IP_GRAV, IP_SAFF, IP_MAGNUS, IP_ROT, IP_SCHEME, IP_MAXSTEPS, IP_MAXBOUNCE, IP_INTERP,
  IP_RHOCOL, IP_MUCOL, IP_HASWALL, IP_DISP, IP_DLIFE, IP_SEED, IP_THERM, IP_THPH, IP_BROWN, N_IP) = range(20)
@@ -83,7 +85,7 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
              F, tets, nbr, tetL, tet_cell, U, props, near_wall,
              btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
              lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
-             temp, cpp, ttab):
+             temp, cpp, ttab, ptab):
     # the particles' small vectors: views of two allocations per chunk (one each per particle was ~7 % of the push
     # in malloc/free)
     wk = np.empty(84)
@@ -537,6 +539,39 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                     kind = btype[bt]
                     for q in range(3):
                         xs[q] = xs[q] + s * Dl[q]
+                    if kind >= PERIODIC:
+                        # the centre left through a periodic patch: the crossing point and the rest of the step go
+                        # over to the partner patch by the pair's x' = Q x + t (row j of ptab: Q row by row, then
+                        # t; tracking/periodic.py); R takes Q on, for the velocity and spin at the step's end
+                        j = kind - PERIODIC
+                        for q in range(3):
+                            tmp3[q] = xs[q]
+                            tmpn[q] = (1.0 - s) * Dl[q]
+                        for q in range(3):
+                            xs[q] = (ptab[j, 9 + q] + ptab[j, 3 * q] * tmp3[0] + ptab[j, 3 * q + 1] * tmp3[1]
+                                     + ptab[j, 3 * q + 2] * tmp3[2])
+                            Dl[q] = (ptab[j, 3 * q] * tmpn[0] + ptab[j, 3 * q + 1] * tmpn[1]
+                                     + ptab[j, 3 * q + 2] * tmpn[2])
+                        if not refl:
+                            _identity(R)
+                            refl = True
+                        for m in range(3):  # R <- Q R
+                            r0, r1, r2 = R[0, m], R[1, m], R[2, m]
+                            for q in range(3):
+                                R[q, m] = ptab[j, 3 * q] * r0 + ptab[j, 3 * q + 1] * r1 + ptab[j, 3 * q + 2] * r2
+                        if disp == 1:  # the eddy's velocity is a vector of the fluid: it turns with the flow
+                            e0, e1, e2 = du0, du1, du2
+                            du0 = ptab[j, 0] * e0 + ptab[j, 1] * e1 + ptab[j, 2] * e2
+                            du1 = ptab[j, 3] * e0 + ptab[j, 4] * e1 + ptab[j, 5] * e2
+                            du2 = ptab[j, 6] * e0 + ptab[j, 7] * e1 + ptab[j, 8] * e2
+                        s_tot = s_tot + s * (1.0 - s_tot)
+                        k3 = locate_into(xs, F, lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, 1e-3)
+                        if k3 < 0:
+                            event = 3
+                            lost_why[p] = LOST_PERIODIC
+                            break
+                        kl = k3
+                        continue
                     if kind == SYMMETRY:
                         n0, n1, n2 = TN[bt, 0], TN[bt, 1], TN[bt, 2]
                         rn = 0.0
@@ -694,7 +729,7 @@ def push(idx, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rho
          F, tets, nbr, tetL, tet_cell, U, props, near_wall,
          btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
          lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
-         temp, cpp, ttab):
+         temp, cpp, ttab, ptab):
     # chunks of particles, not one call per particle: a call reference-counts its 48 arrays (atomic operations
     # on counters both threads share; ~10 % of the push when it was called per particle).  A fixed number of
     # chunks: numba.get_num_threads() here would make the kernel uncacheable (a dynamic global)
@@ -706,7 +741,7 @@ def push(idx, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rho
                  F, tets, nbr, tetL, tet_cell, U, props, near_wall,
                  btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
                  lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
-                 temp, cpp, ttab)
+                 temp, cpp, ttab, ptab)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")

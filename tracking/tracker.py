@@ -15,6 +15,7 @@ from .flow import _interp
 from .forces import DRAG_MODELS
 from .integrate import SCHEMES
 from .locate import RECORD_WIDTH
+from .periodic import PeriodicPair, kernel_table, resolve_pairs
 from .walls import Impacts, Rebounds, as_wall_model
 
 
@@ -57,9 +58,20 @@ class Tracker:
                  tol=1e-3, max_time=np.inf, max_steps=10**7, max_bounces=20, record_impacts=True,
                  profile=False, dispersion=None, turbulence=None, dispersion_time_scale=0.15,
                  dispersion_lifetime="fixed", seed=0, temperature=None, gas_conductivity=0.0257,
-                 gas_heat_capacity=1005.0, thermophoresis=False, particle_conductivity=None, brownian=False):
+                 gas_heat_capacity=1005.0, thermophoresis=False, particle_conductivity=None, brownian=False,
+                 periodic=None):
         self.flow = flow
+        patch_types = dict(patch_types or {})
+        pairs_given = [PeriodicPair.parse(p) for p in (periodic or [])]
+        for pair in pairs_given:  # the patches of a given pair are periodic
+            for name in (pair.a, pair.b):
+                flow.patch_index(name)
+                if patch_types.setdefault(name, "periodic") != "periodic":
+                    raise InputError(f"patch {name!r} is in a periodic pair but patch_types gives it "
+                                     f"{patch_types[name]!r}")
         self.patch_types = flow.resolve_patch_types(patch_types)
+        self.periodic = resolve_pairs(flow, pairs_given, self.patch_types)
+        self.ptab, leaving, self.periodic_notes = kernel_table(flow, self.periodic)
         if drag not in DRAG_MODELS and drag is not None:
             raise InputError(f"drag={drag!r}: choose one of {sorted(DRAG_MODELS)} or None")
         if scheme not in SCHEMES:
@@ -121,6 +133,8 @@ class Tracker:
         self.profile = bool(profile)
         tm = flow.mesh
         ptype = np.array([K.PATCH_TYPES[self.patch_types[n]] for n in flow.patch_names], dtype=np.int64)
+        for j, patch in enumerate(leaving):  # a periodic patch's faces: PERIODIC + the row of its crossings
+            ptype[patch] = K.PERIODIC + j
         self.btype = np.ascontiguousarray(ptype[flow.face_patch[tm.btri_face]])
         # the push's per-tet records (frame, vertex velocities, neighbours, cell size: tracking/locate.py
         # tet_records, one 256-byte row per tet) are the flow's, prepared (or loaded from the cache) with it
@@ -274,7 +288,7 @@ class Tracker:
                    self.rec, tm.tets, self._no_nbr, flow.tet_L, tm.tet_cell, U, props, near,
                    self.btype, W.TRI, W.TN, W.tlo, W.thi, wg.origin, wg.inv_h, wg.dims, wg.start, wg.items,
                    lg.origin, lg.inv_h, lg.dims, lg.start, lg.items, self.ip, fp, prof, pid, dstate, dcount,
-                   self.turb, temp, cpp, self.ttab)
+                   self.turb, temp, cpp, self.ttab, self.ptab)
             st = status[idx]
             esc = idx[st == K.ESCAPED]
             if len(esc):

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Regenerate the periodic OpenFOAM test case: the tutorial incompressible/simpleFoam/pipeCyclic (a 90-degree sector
+# of a swirling pipe flow, 10 m long, radius 0.5 m; sides side1/side2 cyclicAMI, rotational about the x axis; the
+# cells next to side1 refined by refineHexMesh, so that the two sides are meshed differently), as its Allrun does
+# it but serial, with two changes: the inlet's codedFixedValue (which OpenFOAM compiles at run time, and refuses
+# to as root) is the same solid-body swirl as cylindricalInletVelocity (v = (1, 2z, -2y) m/s: omega = -2 rad/s
+# about x), and endTime 300 (it converges in ~240 iterations).  Leaves constant/polyMesh, ONE time directory
+# with U, case.foam, and VTK/ (foamToVTK, XML .vtm).   (OpenFOAM v1912: apt-get install -y openfoam
+# openfoam-examples)
+set -euo pipefail
+cd "$(dirname "$0")"
+[ -n "${WM_PROJECT_DIR:-}" ] || export WM_PROJECT_DIR=/usr/share/openfoam
+SRC=/usr/share/doc/openfoam-examples/examples/incompressible/simpleFoam/pipeCyclic
+rm -rf constant system 0 0.orig [1-9]* VTK log.* case.foam postProcessing
+cp -r "$SRC"/constant "$SRC"/system "$SRC"/0.orig .
+chmod -R u+w constant system 0.orig
+python3 - <<'PY'
+from pathlib import Path
+p = Path("0.orig/U"); s = p.read_text()
+a = s[s.index("    inlet\n"):s.index("    outlet\n")]
+p.write_text(s.replace(a, """    inlet
+    {
+        type            cylindricalInletVelocity;   // the tutorial's codedFixedValue v = (1, 2z, -2y)
+        origin          (0 0 0);
+        axis            (1 0 0);
+        axialVelocity   constant 1;
+        radialVelocity  constant 0;
+        rpm             constant -19.0985931710274; // omega = -2 rad/s about x
+        value           $internalField;
+    }
+
+"""))
+PY
+sed -i 's/^endTime .*/endTime         300;/; s/^writeInterval .*/writeInterval   300;/' system/controlDict
+blockMesh > log.blockMesh 2>&1
+topoSet > log.topoSet 2>&1
+refineHexMesh c0 -overwrite > log.refineHexMesh 2>&1
+rm -f constant/polyMesh/{cellLevel,pointLevel,level0Edge,refinementHistory}
+cp -r 0.orig 0
+simpleFoam > log.simpleFoam 2>&1
+T=$(foamListTimes -latestTime 2>/dev/null | tail -1)
+rm -rf 0 postProcessing
+find "$T" -maxdepth 1 -type f ! -name U -delete
+foamToVTK -latestTime -fields '(U)' > log.foamToVTK 2>&1
+rm -rf "$T/uniform" 0.orig
+touch case.foam
+grep -E "SIMPLE solution converged" log.simpleFoam | tail -1
+rm -f log.*
+rm -f system/decomposeParDict system/momentum system/coordinateTransform system/timeInfo
+echo "time directory: $T"; du -sh .

@@ -1,0 +1,150 @@
+"""Periodic boundaries (tracking/periodic.py): translation and rotation against exact solutions, the transforms
+read from an OpenFOAM case (the pipeCyclic tutorial's cyclicAMI sides, meshed differently on the two sides),
+and the errors of a transform that does not fit."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tracking import FlowField, Tracker, meshgen
+from tracking.errors import InputError, PatchError
+
+CASE = Path(__file__).resolve().parents[1] / "data" / "openfoam_pipecyclic"
+
+
+def test_translational_periodic_exact():
+    """Uniform oblique flow through a box whose -y and +y faces are joined: particles moving with the flow leave
+    through the outlet at y = (y0 + u_y t) mod 1 after crossing the periodic faces twice or three times."""
+    m = meshgen.box((10, 8, 3), hi=(1.0, 1.0, 0.2), jitter=0.06, seed=1)
+    U = np.array([1.0, 2.3, 0.0])
+    m.point_data["U"] = np.tile(U, (len(m.points), 1))
+    flow = FlowField.from_meshio(m, velocity="U", density=1.2, viscosity=1.8e-5)
+    types = {"-x": "inlet", "+x": "outlet", "-z": "symmetry", "+z": "symmetry"}
+    tr = Tracker(flow, patch_types=types, periodic=[("-y", "+y")], drag="stokes", slip_correction=False,
+                 max_time=5.0)
+    assert tr.periodic_notes == ["periodic '-y' -> '+y': translation by (0, 1, 0) m"]
+    y0 = np.linspace(0.05, 0.95, 7)
+    X = np.column_stack([np.full(7, 0.05), y0, np.full(7, 0.1)])
+    res = tr.run(X, 10e-6, 2500.0, velocities=np.tile(U, (7, 1)))
+    assert res.counts["escaped"] == 7
+    assert np.all(res.patch == flow.patch_index("+x"))
+    np.testing.assert_allclose(res.position[:, 0], 1.0, atol=1e-12)
+    np.testing.assert_allclose(res.position[:, 1], (y0 + 2.3 * 0.95) % 1.0, atol=1e-12)
+    np.testing.assert_allclose(res.time, 0.95, atol=1e-12)
+    np.testing.assert_allclose(res.velocity, np.tile(U, (7, 1)), atol=1e-12)
+
+
+def _solid_body(T, z0, tau, omega=1.0):
+    """Exact position and velocity (complex x + iy) at T of Stokes particles released with the fluid velocity in
+    solid-body rotation u = omega e_z x r: tau z'' + z' = i omega z (as benchmarks/bench_tracking.py --accuracy)."""
+    zT, vT = np.empty(len(z0), complex), np.empty(len(z0), complex)
+    for t_ in np.unique(tau):
+        s = np.roots([t_, 1.0, -1j * omega])
+        sel = tau == t_
+        c = np.linalg.solve(np.array([[1, 1], s]), np.vstack([z0[sel], 1j * omega * z0[sel]]))
+        zT[sel] = c[0] * np.exp(s[0] * T) + c[1] * np.exp(s[1] * T)
+        vT[sel] = c[0] * s[0] * np.exp(s[0] * T) + c[1] * s[1] * np.exp(s[1] * T)
+    return zT, vT
+
+
+def _rotating(m):
+    m.point_data["U"] = np.column_stack([-m.points[:, 1], m.points[:, 0], 0 * m.points[:, 0]])
+    return FlowField.from_meshio(m, velocity="U", density=1.2, viscosity=1.8e-5)
+
+
+@pytest.fixture(scope="module")
+def sector_flow():
+    return _rotating(meshgen.sector((16, 24, 1), r_in=1.0, r_out=5.0, height=0.2, angle_deg=90.0))
+
+
+def test_rotational_sector_matches_exact_solution(sector_flow):
+    """Inertial particles in solid-body rotation for 3 rad in a 90-degree sector with periodic sides: the tracked
+    position and velocity are the exact ones turned back into the sector by whole periods, as accurate as the same
+    run in the full annulus (both ~2e-5 of the radius: the integrator's error)."""
+    rng = np.random.default_rng(1)
+    n = 50
+    z0 = rng.uniform(2.0, 3.0, n) * np.exp(1j * rng.uniform(0.05, 1.5, n))
+    d = 10e-6
+    tau = rng.choice([0.01, 0.03, 0.1], n)
+    rho = 18 * 1.8e-5 * tau / d**2
+    X = np.column_stack([z0.real, z0.imag, np.full(n, 0.1)])
+    zT, vT = _solid_body(3.0, z0, tau)
+    types = {"inner": "wall", "outer": "wall", "bottom": "symmetry", "top": "symmetry"}
+    tr = Tracker(sector_flow, patch_types=types, periodic=[{"patches": ["side1", "side2"], "rotation_axis": [0, 0, 1]}],
+                 slip_correction=False, drag="stokes", max_time=3.0)
+    assert tr.periodic_notes == ["periodic 'side1' -> 'side2': rotation by 90 deg about the axis (0, 0, 1) through "
+                                 "(0, 0, 0) m"]
+    res = tr.run(X, d, rho)
+    assert res.counts["active"] == n
+    turns = np.floor(np.angle(zT) % (2 * np.pi) / (np.pi / 2))
+    assert set(turns) >= {1.0, 2.0}  # every particle crossed the periodic sides once or twice
+    back = np.exp(-1j * turns * np.pi / 2)
+    z = res.position[:, 0] + 1j * res.position[:, 1]
+    v = res.velocity[:, 0] + 1j * res.velocity[:, 1]
+    err = np.abs(z - zT * back) / np.abs(zT)
+    assert err.max() < 1e-4, err.max()
+    assert (np.abs(v - vT * back) / np.abs(vT)).max() < 1e-3
+    full = _rotating(meshgen.annulus((16, 96, 1), r_in=1.0, r_out=5.0, height=0.2, jitter=0.06))
+    ref = Tracker(full, patch_types=types, slip_correction=False, drag="stokes", max_time=3.0).run(X, d, rho)
+    err_full = np.abs(ref.position[:, 0] + 1j * ref.position[:, 1] - zT) / np.abs(zT)
+    assert err.mean() < 2.0 * err_full.mean()
+
+
+def test_transform_errors(sector_flow):
+    types = {"inner": "wall", "outer": "wall", "bottom": "symmetry", "top": "symmetry"}
+    # no axis: the centroids' translation does not take one side onto the other
+    with pytest.raises(PatchError, match=r"faces of 'side1' do not land on 'side2' under the translation"):
+        Tracker(sector_flow, patch_types=types, periodic=[("side1", "side2")])
+    # an angle that turns side1 away from side2
+    with pytest.raises(PatchError, match="do not land"):
+        Tracker(sector_flow, patch_types=types,
+                periodic=[{"patches": ["side1", "side2"], "rotation_axis": [0, 0, 1], "rotation_angle_deg": -90}])
+    # a periodic patch without its partner
+    with pytest.raises(InputError, match="'side2' is periodic but has no partner"):
+        Tracker(sector_flow, patch_types={**types, "side1": "wall", "side2": "periodic"})
+    with pytest.raises(InputError, match="unknown keys"):
+        Tracker(sector_flow, patch_types=types, periodic=[{"patches": ["side1", "side2"], "axis": [0, 0, 1]}])
+    with pytest.raises(InputError, match="two different patch names"):
+        Tracker(sector_flow, patch_types=types, periodic=[("side1", "side1")])
+
+
+@pytest.fixture(scope="module")
+def pipe_flows():
+    case = FlowField.from_file(CASE, velocity="U", density=1.2, viscosity=1.8e-5)
+    vtk = FlowField.from_file(CASE / "VTK" / "openfoam_pipecyclic_241.vtm", velocity="U", density=1.2,
+                              viscosity=1.8e-5)
+    return case, vtk
+
+
+def test_openfoam_cyclicAMI_case(pipe_flows):
+    """The tutorial's case folder: side1/side2 are periodic from constant/polyMesh/boundary (cyclicAMI,
+    rotational about x; 400 faces on side1, 250 on side2), the angle found from the patches; the foamToVTK export
+    with the axis given gets the same transform. Tracers started across the inlet end stuck or escaped (none lost:
+    every image of a crossing is found although the two sides are meshed differently and the file's coordinates
+    are float32), all inside the sector."""
+    case, vtk = pipe_flows
+    assert case.patch_file_types["side1"] == case.patch_file_types["side2"] == "periodic"
+    assert (np.count_nonzero(case.face_patch == case.patch_index("side1")),
+            np.count_nonzero(case.face_patch == case.patch_index("side2"))) == (400, 250)
+    io = {"inlet": "inlet", "outlet": "outlet"}
+    tr = Tracker(case, patch_types=io, slip_correction=False, max_time=30.0)
+    note = "periodic 'side1' -> 'side2': rotation by -90 deg about the axis (1, 0, 0) through (0, 0, 0) m"
+    assert tr.periodic_notes == [note]
+    tv = Tracker(vtk, patch_types={**io, "walls": "wall"}, slip_correction=False, max_time=30.0,
+                 periodic=[{"patches": ["side1", "side2"], "rotation_axis": [1, 0, 0]}])
+    assert tv.periodic_notes == [note]
+    rng = np.random.default_rng(0)
+    n = 200
+    r = 0.45 * np.sqrt(rng.uniform(0, 1, n))
+    th = np.radians(rng.uniform(-44, 44, n))
+    X = np.column_stack([np.full(n, 0.02), r * np.sin(th), r * np.cos(th)])
+    for t in (tr, tv):
+        res = t.run(X, 1e-6, 2650.0)
+        assert res.counts["lost"] == 0 and res.counts["active"] == 0
+        assert res.counts["stuck"] + res.counts["escaped"] == n
+        angle = np.degrees(np.arctan2(res.position[:, 1], res.position[:, 2]))
+        assert np.all(np.abs(angle) <= 45.0 + 1e-4)
+        # the swirl (2 rad/s for the ~10 s of a pass) turns the tracers through many periods: the ends are spread
+        # over the whole sector, not piled at one side
+        assert np.ptp(angle[res.fate == 2]) > 60.0
