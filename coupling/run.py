@@ -89,6 +89,14 @@ def patch_types(scene: Scene, flow: FlowField) -> dict[str, str]:
                 raise SceneError(f"[boundaries] {key}: patch {name!r} does not exist; patches are "
                                  f"{list(flow.patch_names)}{hint}")
             out[name] = kind
+    for item in scene.boundaries["periodic"]:
+        for name in item["patches"] if isinstance(item, dict) else item:
+            if name not in flow.patch_names:
+                raise SceneError(f"[boundaries] periodic: patch {name!r} does not exist; patches are "
+                                 f"{list(flow.patch_names)}")
+            if out.setdefault(name, "periodic") != "periodic":
+                listed = {v: k for k, v in kinds.items()}[out[name]]
+                raise SceneError(f"[boundaries] periodic: patch {name!r} is also in [boundaries] {listed}")
     if flow.uncovered and UNCOVERED not in out:
         raise SceneError(f"{flow.uncovered}; assign them a type in [boundaries], e.g. walls = [..., "
                          f"\"{UNCOVERED}\"] or symmetry = [\"{UNCOVERED}\"]")
@@ -101,7 +109,7 @@ def patch_types(scene: Scene, flow: FlowField) -> dict[str, str]:
         names = ", ".join(repr(n) + (f" (OpenFOAM type {t})" if t else "") for n, t in untyped.items())
         raise SceneError(f"patch{'es' if len(untyped) > 1 else ''} {names} of {flow.source} "
                          f"{'are' if len(untyped) > 1 else 'is'} in no [boundaries] list: name each in [boundaries] "
-                         f"inlets, outlets, walls or symmetry") from None
+                         f"inlets, outlets, walls, symmetry or periodic (pairs)") from None
     return out
 
 
@@ -188,6 +196,7 @@ def make_tracker(scene: Scene, flow: FlowField, types: dict, models: dict, seed:
         gas_conductivity=scene.flow["gas_conductivity"], gas_heat_capacity=scene.flow["gas_heat_capacity"],
         thermophoresis=ph["thermophoresis"], brownian=ph["brownian"],
         particle_conductivity=scene.library.material(scene.particles["material"]).thermal_conductivity,
+        periodic=scene.boundaries["periodic"],
     )
 
 
@@ -232,7 +241,7 @@ def run_scene(scene: Scene, output_dir=None, count=None, seed=None, progress=sys
     try:
         engine = Engine(spec)  # reads the flow, builds wall models and tracker, checks the injection
         if progress is not None:
-            for note in engine.flow.notes:
+            for note in engine.notes:
                 progress.write(f"note: {note}\n")
         plan = engine.chunks(chunk_size)
         models = engine.models
@@ -274,7 +283,7 @@ def run_scene(scene: Scene, output_dir=None, count=None, seed=None, progress=sys
         dep.field_data["stuck_total"] = np.array([int(merger.fate_c[:, 1].sum())], np.int64)
         boundary = _boundary(engine.flow, engine.types)
         summary = _summary(scene, merger, models, time.perf_counter() - t_start, engine.n, dep, mass_c,
-                           engine.flow.notes, len(plan))
+                           engine.notes, len(plan))
         summary["phase_times_s"] = phases
         dep.save(tmp / "deposition.vtp")
         _die_here_for_tests("writing")
@@ -423,7 +432,7 @@ def _boundary(flow, types):
     return surf
 
 
-PATCH_TYPE_CODES = ("wall", "inlet", "outlet", "symmetry")  # boundary.vtp 'patch_type' values 0..3
+PATCH_TYPE_CODES = ("wall", "inlet", "outlet", "symmetry", "periodic")  # boundary.vtp 'patch_type' values 0..4
 
 
 def _run_attributes(scene, models) -> dict:

@@ -101,6 +101,23 @@ FLOW = {
     "cache": Key(bool, True),  # the prepared-mesh cache (tracking/cache.py); false: prepare from the files
 }
 BOUNDARIES = {k: Key(list, [], list_of_str) for k in ("walls", "outlets", "inlets", "symmetry")}
+
+
+def _periodic_pairs(v):
+    """[boundaries] periodic: pairs ["a", "b"] or tables {patches = ["a", "b"], rotation_axis = [...], ...}
+    (tracking/periodic.py checks each)."""
+    from tracking.errors import InputError
+    from tracking.periodic import PeriodicPair
+
+    for item in v:
+        try:
+            PeriodicPair.parse(item, "pair")
+        except InputError as exc:
+            return str(exc)
+    return None
+
+
+BOUNDARIES["periodic"] = Key(list, [], _periodic_pairs)
 PARTICLES = {
     "material": Key(str, REQUIRED),
     "diameters": Key((list, dict), REQUIRED),
@@ -409,6 +426,8 @@ def load_scene(path, overrides: dict | None = None) -> Scene:
     boundaries = validate(doc.get("boundaries", {}), BOUNDARIES, "boundaries")
     seen: dict[str, str] = {}
     for kind, names in boundaries.items():
+        if kind == "periodic":  # pairs: the patches of each
+            names = [n for item in names for n in (item["patches"] if isinstance(item, dict) else item)]
         for name in names:
             if name in seen:
                 raise SceneError(f"[boundaries] patch {name!r} is listed in both {seen[name]} and {kind}")

@@ -282,7 +282,7 @@ def test_unclassified_openfoam_patch_is_an_error(tmp_path, capfd):
     line = err.strip()
     assert len(line.splitlines()) == 1 and out == "", err
     assert re.search(r"patch 'inlet' \(OpenFOAM type patch\) of .*openfoam_channel is in no \[boundaries\] list: "
-                     r"name each in \[boundaries\] inlets, outlets, walls or symmetry", line), line
+                     r"name each in \[boundaries\] inlets, outlets, walls, symmetry or periodic \(pairs\)", line), line
     assert "outlet" not in line.replace("outlets", "") and not (tmp_path / "out").exists()
     path.write_text(CHANNEL_SCENE.format(extra=""))
     assert main(["run", str(path), "--quiet", "--output", str(tmp_path / "out")]) == 2
