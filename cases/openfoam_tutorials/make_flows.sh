@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Compute three OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
+# Compute four OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
 #
-#   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|airFoil2D|all]      (default: all)
+#   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|airFoil2D|pipeCyclic|all]      (default: all)
 #
 # For each case: copy incompressible/simpleFoam/<name> from the installed tutorials into run/<name>/,
 # blockMesh (airFoil2D ships its mesh: none) + simpleFoam (what the tutorials' Allrun does),
@@ -13,6 +13,10 @@
 #   pitzDaily : none (endTime 2000, stops on residualControl p 1e-2, U/k/epsilon 1e-3 after ~280 iterations)
 #   squareBend: endTime 500 -> ${SQUAREBEND_END_TIME:-300}, writeInterval -> endTime (112 000 cells, ~0.6 s/iteration)
 #   airFoil2D : writeInterval 50 -> endTime 500 (stops on residualControl after ~310 iterations, ~10 s)
+#   pipeCyclic: serial (the tutorial decomposes), endTime 1000 -> 300 (converges in ~240 iterations, ~3 s);
+#               blockMesh + topoSet + refineHexMesh c0 as its Allrun; the inlet's codedFixedValue (compiled by
+#               OpenFOAM at run time, which it refuses to do as root) is the same solid-body swirl written as
+#               cylindricalInletVelocity (v = (1, 2z, -2y) m/s: omega = -2 rad/s about x)
 # Environment: OPENFOAM_TUTORIALS (tutorial root), SQUAREBEND_END_TIME, PITZDAILY_END_TIME.
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
@@ -27,6 +31,29 @@ command -v simpleFoam >/dev/null || { echo "simpleFoam not found (apt-get instal
 
 now() { date +%s.%N; }
 dt() { python3 -c "print(f'{$2 - $1:.1f}')"; }
+
+prepare_pipeCyclic() {
+    topoSet > log.topoSet 2>&1
+    refineHexMesh c0 -overwrite > log.refineHexMesh 2>&1
+    python3 - <<'PY'
+from pathlib import Path
+p = Path("0.orig/U"); s = p.read_text()
+a = s[s.index("    inlet\n"):s.index("    outlet\n")]
+p.write_text(s.replace(a, """    inlet
+    {
+        type            cylindricalInletVelocity;   // the tutorial's codedFixedValue v = (1, 2z, -2y)
+        origin          (0 0 0);
+        axis            (1 0 0);
+        axialVelocity   constant 1;
+        radialVelocity  constant 0;
+        rpm             constant -19.0985931710274; // omega = -2 rad/s about x
+        value           $internalField;
+    }
+
+"""))
+PY
+    rm -rf 0 && cp -r 0.orig 0
+}
 
 run_case() {
     local name=$1 end_time=$2 write_all=$3 mesh=${4:-blockMesh}
@@ -45,6 +72,7 @@ run_case() {
     local t0 t1 t2 t3
     t0=$(now)
     if [ "$mesh" = blockMesh ]; then blockMesh > log.blockMesh 2>&1; else checkMesh > log.checkMesh 2>&1; fi
+    [ "$name" = pipeCyclic ] && prepare_pipeCyclic
     t1=$(now)
     simpleFoam > log.simpleFoam 2>&1
     t2=$(now)
@@ -82,9 +110,11 @@ case "$what" in
     pitzDaily)  run_case pitzDaily "${PITZDAILY_END_TIME:-}" yes ;;
     squareBend) run_case squareBend "${SQUAREBEND_END_TIME:-300}" no ;;
     airFoil2D)  run_case airFoil2D 500 no checkMesh ;;
+    pipeCyclic) run_case pipeCyclic 300 no ;;
     all)        run_case pitzDaily "${PITZDAILY_END_TIME:-}" yes
                 run_case squareBend "${SQUAREBEND_END_TIME:-300}" no
-                run_case airFoil2D 500 no checkMesh ;;
-    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|all]" >&2; exit 2 ;;
+                run_case airFoil2D 500 no checkMesh
+                run_case pipeCyclic 300 no ;;
+    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|all]" >&2; exit 2 ;;
 esac
 echo "total wall time: $(dt "$start" "$(now)") s"
