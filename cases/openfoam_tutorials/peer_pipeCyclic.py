@@ -1,0 +1,289 @@
+"""Periodic boundaries against the peer: OpenFOAM's icoUncoupledKinematicParcelFoam and ``bouncestick run`` on the
+pipeCyclic tutorial's flow (a 90-degree sector of a swirling water pipe, sides cyclicAMI: every particle that
+reaches a side goes on in the other), the same parcels, alternating, whole process.
+
+    cases/openfoam_tutorials/make_flows.sh pipeCyclic        # run/pipeCyclic (once)
+    python cases/openfoam_tutorials/peer_pipeCyclic.py [--count 300] [--rounds 2] [--workdir DIR] [--reader vtk]
+
+Both codes track quartz (2650 kg/m3) of 10, 100 and 500 um, `count` of each, started at the same random points
+just inside the inlet (x = 0.02 m, r <= 0.45 m, |angle| <= 44 deg) at (1, 0, 0) m/s, for 40 s, in the frozen
+converged field: drag sphereDrag (OpenFOAM) / schiller_naumann (ours, within ~4 % of it up to Re_p 10), no
+gravity, analytical integration with u frozen over a step, maxCo / courant 0.3, cellPoint interpolation (ours
+from the case folder: VTK's OpenFOAM reader's point values); walls stick, inlet and outlet let parcels escape,
+side1/side2 periodic (OpenFOAM: cyclicAMI, ours: the same patches from constant/polyMesh/boundary). Printed:
+capture (stuck / injected) per diameter with the difference in binomial standard errors, and the whole-process
+wall time of each, OpenFOAM / bouncestick per round.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+FLOW = HERE / "run" / "pipeCyclic"
+DIAMETERS = (10e-6, 100e-6, 500e-6)
+RHO_P = 2650.0
+END_TIME = 40.0
+HEADER = """FoamFile
+{{
+    version     2.0;
+    format      ascii;
+    class       {cls};
+    location    "{loc}";
+    object      {obj};
+}}
+"""
+
+
+def foam(cls, loc, obj, body):
+    return HEADER.format(cls=cls, loc=loc, obj=obj) + body
+
+
+def starts(count, seed):
+    rng = np.random.default_rng(seed)
+    r = 0.45 * np.sqrt(rng.uniform(0.0, 1.0, count))
+    th = np.radians(rng.uniform(-44.0, 44.0, count))
+    return np.column_stack([np.full(count, 0.02), r * np.sin(th), r * np.cos(th)])
+
+
+def write_openfoam(case: Path, points):
+    if case.exists():
+        shutil.rmtree(case)
+    (case / "system").mkdir(parents=True)
+    (case / "constant").mkdir()
+    shutil.copytree(FLOW / "constant" / "polyMesh", case / "constant" / "polyMesh")
+    times = sorted((d for d in FLOW.iterdir() if d.is_dir() and re.fullmatch(r"[0-9.]+", d.name)), key=lambda d: float(d.name))
+    (case / "0").mkdir()
+    shutil.copy(times[-1] / "U", case / "0" / "U")
+    schemes = "".join(f"{k}Schemes {{ default none; }}\n" for k in ("ddt", "grad", "div", "laplacian"))
+    (case / "system" / "fvSchemes").write_text(foam("dictionary", "system", "fvSchemes",
+                                                    f"\n{schemes}interpolationSchemes {{ default linear; }}\n"))
+    (case / "system" / "fvSolution").write_text(foam("dictionary", "system", "fvSolution", "\nsolvers { }\n"))
+    (case / "system" / "controlDict").write_text(foam("dictionary", "system", "controlDict", f"""
+application     icoUncoupledKinematicParcelFoam;
+startFrom       startTime;
+startTime       0;
+stopAt          endTime;
+endTime         {END_TIME};
+deltaT          0.1;
+writeControl    runTime;
+writeInterval   {END_TIME};
+writeFormat     binary;
+writePrecision  10;
+timeFormat      general;
+timePrecision   6;
+runTimeModifiable false;
+"""))
+    (case / "constant" / "transportProperties").write_text(foam("dictionary", "constant", "transportProperties",
+                                                                "\nrhoInf 1000;\ntransportModel Newtonian;\nnu 1e-06;\n"))
+    (case / "constant" / "turbulenceProperties").write_text(foam("dictionary", "constant", "turbulenceProperties",
+                                                                 "\nsimulationType laminar;\n"))
+    (case / "constant" / "g").write_text(foam("uniformDimensionedVectorField", "constant", "g",
+                                              "\ndimensions [0 1 -2 0 0 0 0];\nvalue (0 0 0);\n"))
+    body = "\n".join(f"({p[0]:.17g} {p[1]:.17g} {p[2]:.17g})" for p in points)
+    (case / "constant" / "positions").write_text(foam("vectorField", "constant", "positions",
+                                                      f"\n{len(points)}\n(\n{body}\n)\n"))
+    models = "\n".join(f"""        model{i}
+        {{
+            type            manualInjection;
+            massTotal       0;
+            parcelBasisType fixed;
+            nParticle       1;
+            SOI             0;
+            positionsFile   "positions";
+            U0              (1 0 0);
+            sizeDistribution {{ type fixedValue; fixedValueDistribution {{ value {d:g}; }} }}
+        }}""" for i, d in enumerate(DIAMETERS))
+    (case / "constant" / "kinematicCloudProperties").write_text(foam("dictionary", "constant",
+                                                                     "kinematicCloudProperties", f"""
+solution
+{{
+    active true; coupled false; transient yes; cellValueSourceCorrection off; maxCo 0.3;
+    sourceTerms {{ schemes {{ }} }}
+    interpolationSchemes {{ rho cell; U cellPoint; mu cell; }}
+    integrationSchemes {{ U analytical; }}
+}}
+constantProperties {{ rho0 {RHO_P}; youngsModulus 7e10; poissonsRatio 0.17; }}
+subModels
+{{
+    particleForces {{ sphereDrag; }}
+    injectionModels
+    {{
+{models}
+    }}
+    dispersionModel none;
+    patchInteractionModel localInteraction;
+    localInteractionCoeffs
+    {{
+        patches
+        (
+            walls {{ type stick; }}
+            "(inlet|outlet)" {{ type escape; }}
+            "(side1|side2)" {{ type none; }}  // none: left to the cyclicAMI patch, which carries the parcel over
+        );
+    }}
+    surfaceFilmModel none;
+    stochasticCollisionModel none;
+    collisionModel none;
+}}
+cloudFunctions
+{{
+    patchPostProcessing1 {{ type patchPostProcessing; maxStoredParcels 100000000; patches (walls); }}
+}}
+"""))
+
+
+def run_openfoam(case: Path):
+    env = dict(os.environ)
+    env.setdefault("WM_PROJECT_DIR", "/usr/share/openfoam")
+    t0 = time.perf_counter()
+    p = subprocess.run(["icoUncoupledKinematicParcelFoam", "-case", str(case)], capture_output=True, text=True,
+                       env=env)
+    wall = time.perf_counter() - t0
+    (case / "log.icoUncoupledKinematicParcelFoam").write_text(p.stdout + p.stderr)
+    if p.returncode:
+        sys.exit(f"OpenFOAM failed:\n{(p.stdout + p.stderr)[-3000:]}")
+    stuck = np.zeros(len(DIAMETERS), dtype=np.int64)
+    for post in (case / "postProcessing").rglob("*.post"):
+        lines = post.read_text().splitlines()
+        head = [ln for ln in lines if ln.startswith("#")]
+        cols = head[-1].lstrip("#").split() if head else []
+        if "d" not in cols:
+            continue
+        d = np.array([float(ln.split()[cols.index("d")]) for ln in lines if ln.strip() and not ln.startswith("#")])
+        for i, di in enumerate(DIAMETERS):
+            stuck[i] += int(np.count_nonzero(np.isclose(d, di, rtol=1e-6)))
+    return wall, stuck, p.stdout, on_wall(case, env)
+
+
+def on_wall(case: Path, env):
+    """Per diameter, OpenFOAM's parcels that end on the wall: stuck (inactive) or still active but within 1e-3 of
+    their diameter of the wall patch (its zero-area faces on the axis left out); from foamToVTK's export."""
+    import pyvista as pv
+
+    subprocess.run(["foamToVTK", "-case", str(case), "-latestTime"], capture_output=True, env=env, check=True)
+    cloud = next((case / "VTK" / "lagrangian").rglob("*.vtp"))
+    walls = next(p for p in (case / "VTK").rglob("walls.vtp") if "lagrangian" not in str(p))
+    m = pv.read(cloud)
+    w = pv.read(walls).triangulate().compute_cell_sizes()
+    w = w.extract_cells(np.flatnonzero(w.cell_data["Area"] > 1e-12)).extract_surface(algorithm="dataset_surface")
+    dist = np.abs(pv.PolyData(np.asarray(m.points, float)).compute_implicit_distance(w)["implicit_distance"])
+    d = np.asarray(m.point_data["d"], float)
+    active = np.asarray(m.point_data["active"]) > 0
+    there = ~active | (dist <= 1e-3 * d)
+    count = np.array([int(np.count_nonzero(there & np.isclose(d, di, rtol=1e-6))) for di in DIAMETERS])
+    resting = np.array([int(np.count_nonzero(active & there & np.isclose(d, di, rtol=1e-6))) for di in DIAMETERS])
+    return count, resting
+
+
+def scene_text(points_file, count, out_dir, reader="case"):
+    flow = FLOW if reader == "case" else next((FLOW / "VTK").glob("pipeCyclic_*.vtm"))
+    pair = '\nperiodic = [{ patches = ["side1", "side2"], rotation_axis = [1.0, 0.0, 0.0] }]' if reader == "vtk" else ""
+    return f"""[flow]
+file = "{flow}"
+velocity = "U"
+density = 1000.0
+viscosity = 1.0e-3
+[boundaries]
+walls = ["walls"]
+outlets = ["outlet"]
+inlets = ["inlet"]{pair}
+[particles]
+material = "quartz"
+diameters = [{", ".join(repr(d) for d in DIAMETERS)}]
+count = {count}
+injection = {{ points_file = "{points_file}" }}
+velocity = [1.0, 0.0, 0.0]
+[physics]
+drag = "schiller_naumann"
+slip_correction = false
+[wall]
+model = "stick"
+[numerics]
+max_time = {END_TIME}
+courant = 0.3
+integrator = "analytic"
+max_steps = 10000000
+[output]
+directory = "{out_dir}"
+picture = false
+"""
+
+
+def run_ours(scene: Path, out: Path):
+    t0 = time.perf_counter()
+    p = subprocess.run([sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--quiet"], capture_output=True,
+                       text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    wall = time.perf_counter() - t0
+    if p.returncode:
+        sys.exit(f"bouncestick failed:\n{p.stderr[-3000:]}")
+    s = json.loads((out / "summary.json").read_text())
+    return wall, np.array([row["stuck"] for row in s["per_diameter"]]), s
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--count", type=int, default=300, help="parcels per diameter (default 300)")
+    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=5)
+    ap.add_argument("--workdir", help="keep the cases here (default: a temporary folder, removed)")
+    ap.add_argument("--reader", choices=["case", "vtk"], default="case",
+                    help="bouncestick reads the case folder (default) or its foamToVTK export (point values from "
+                         "OpenFOAM's own cell-to-point interpolation)")
+    args = ap.parse_args(argv)
+    if not (FLOW / "constant" / "polyMesh").is_dir():
+        sys.exit(f"{FLOW} not found: run cases/openfoam_tutorials/make_flows.sh pipeCyclic first")
+    if shutil.which("icoUncoupledKinematicParcelFoam") is None:
+        sys.exit("icoUncoupledKinematicParcelFoam not found (apt-get install -y openfoam)")
+    work = Path(args.workdir or tempfile.mkdtemp(prefix="peer_pipeCyclic_"))
+    work.mkdir(parents=True, exist_ok=True)
+    pts = starts(args.count, args.seed)
+    np.savetxt(work / "starts.csv", pts, delimiter=",", header="x,y,z", comments="")
+    write_openfoam(work / "openfoam", pts)
+    scene = work / "scene.toml"
+    scene.write_text(scene_text(work / "starts.csv", args.count, work / "results", args.reader))
+    run_ours(scene, work / "results")  # warm-up: kernels, the prepared mesh
+    walls = {"openfoam": [], "bouncestick": []}
+    for r in range(args.rounds):
+        for who in (("openfoam", "bouncestick") if r % 2 == 0 else ("bouncestick", "openfoam")):
+            if who == "openfoam":
+                write_openfoam(work / "openfoam", pts)
+                wall, of_stuck, log, (of_wall, of_resting) = run_openfoam(work / "openfoam")
+            else:
+                wall, our_stuck, summary = run_ours(scene, work / "results")
+            walls[who].append(wall)
+            print(f"round {r + 1}, {who:11s}: whole process {wall:6.2f} s", flush=True)
+    n = args.count
+    print(f"\ncapture per diameter ({n} parcels each). OpenFOAM: stuck = its 'stick' fate (patchPostProcessing on "
+          f"'walls'); on the wall = stuck, or still active but resting on the wall (its point parcels)")
+    for i, (d, b) in enumerate(zip(DIAMETERS, our_stuck, strict=True)):
+        pa, pw, pb = of_stuck[i] / n, of_wall[i] / n, b / n
+        se = np.sqrt(max(pw * (1 - pw) + pb * (1 - pb), 1e-12) / n)
+        print(f"  d = {d * 1e6:5.0f} um: OpenFOAM stuck {pa:.3f}, on the wall {pw:.3f} ({of_resting[i]} resting "
+              f"active); bouncestick stuck {pb:.3f}; bouncestick - OpenFOAM on the wall {pb - pw:+.3f} = "
+              f"{(pb - pw) / se:+.1f} standard errors")
+    warned = log.count("Particle crossed between cyclicAMI patches")
+    print(f"OpenFOAM warnings 'Particle crossed between cyclicAMI patches ... to a location outside of the mesh': "
+          f"{warned}")
+    lost = summary["fates"]["lost"]
+    print(f"bouncestick fates {summary['fates']} (lost {lost}); notes: {summary['notes']}")
+    ratio = [a / b for a, b in zip(walls["openfoam"], walls["bouncestick"], strict=True)]
+    print("whole process OpenFOAM / bouncestick per round: " + ", ".join(f"{x:.2f}" for x in ratio))
+    if not args.workdir:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
