@@ -64,7 +64,8 @@ def write_openfoam(case: Path, points):
     (case / "system").mkdir(parents=True)
     (case / "constant").mkdir()
     shutil.copytree(FLOW / "constant" / "polyMesh", case / "constant" / "polyMesh")
-    times = sorted((d for d in FLOW.iterdir() if d.is_dir() and re.fullmatch(r"[0-9.]+", d.name)), key=lambda d: float(d.name))
+    times = sorted((d for d in FLOW.iterdir() if d.is_dir() and re.fullmatch(r"[0-9.]+", d.name)),
+                   key=lambda d: float(d.name))
     (case / "0").mkdir()
     shutil.copy(times[-1] / "U", case / "0" / "U")
     schemes = "".join(f"{k}Schemes {{ default none; }}\n" for k in ("ddt", "grad", "div", "laplacian"))
@@ -86,8 +87,9 @@ timeFormat      general;
 timePrecision   6;
 runTimeModifiable false;
 """))
+    transport = "\nrhoInf 1000;\ntransportModel Newtonian;\nnu 1e-06;\n"  # water, the tutorial's nu
     (case / "constant" / "transportProperties").write_text(foam("dictionary", "constant", "transportProperties",
-                                                                "\nrhoInf 1000;\ntransportModel Newtonian;\nnu 1e-06;\n"))
+                                                                transport))
     (case / "constant" / "turbulenceProperties").write_text(foam("dictionary", "constant", "turbulenceProperties",
                                                                  "\nsimulationType laminar;\n"))
     (case / "constant" / "g").write_text(foam("uniformDimensionedVectorField", "constant", "g",
@@ -190,7 +192,9 @@ def on_wall(case: Path, env):
 
 def scene_text(points_file, count, out_dir, reader="case"):
     flow = FLOW if reader == "case" else next((FLOW / "VTK").glob("pipeCyclic_*.vtm"))
-    pair = '\nperiodic = [{ patches = ["side1", "side2"], rotation_axis = [1.0, 0.0, 0.0] }]' if reader == "vtk" else ""
+    pair = ""
+    if reader == "vtk":  # the export carries no patch types
+        pair = '\nperiodic = [{ patches = ["side1", "side2"], rotation_axis = [1.0, 0.0, 0.0] }]'
     return f"""[flow]
 file = "{flow}"
 velocity = "U"
