@@ -159,17 +159,6 @@ def _grid_fill(lo, hi, origin, inv_h, dims):
     return count, items
 
 
-def median_of_columns(a):
-    """np.median(a, axis=0), the same values, by np.partition: np.median imports numpy.ma (~15 ms of every
-    run's start-up) to check for NaN."""
-    n = a.shape[0]
-    mid = n // 2
-    if n % 2:
-        return np.partition(a, mid, axis=0)[mid]
-    part = np.partition(a, (mid - 1, mid), axis=0)
-    return (part[mid - 1] + part[mid]) / 2.0
-
-
 @dataclass
 class Grid:
     origin: np.ndarray
@@ -189,7 +178,7 @@ class Grid:
             # bins no smaller than twice a typical box along each axis: on a thin (one cell thick, 2-D) mesh the
             # volume rule alone gives in-plane bins much finer than the cells, and each box then lands in ~20
             # bins (36 MB of items for 252k tets); with this floor a box overlaps a few bins.
-            h = np.maximum(h, 2.0 * median_of_columns(hi - lo))
+            h = np.maximum(h, 2.0 * np.median(hi - lo, axis=0))
         dims = np.maximum(1, np.minimum(np.ceil(ext / h), 1024)).astype(np.int64)
         inv_h = dims / ext
         start, items = _grid_fill(np.ascontiguousarray(lo), np.ascontiguousarray(hi), origin, inv_h, dims)

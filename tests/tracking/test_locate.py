@@ -4,7 +4,7 @@ import numba
 import numpy as np
 
 from tracking import meshgen
-from tracking.locate import bary, median_of_columns, walk
+from tracking.locate import bary, walk
 
 from .conftest import flow_from
 
@@ -63,11 +63,3 @@ def test_locate_walk_and_linear_interpolation():
     on_bnd = np.min(np.minimum(np.abs(end[out]), np.abs(1 - end[out])), axis=1)
     assert np.all(out_b[out] >= 0) and np.all(on_bnd < 1e-9)
 
-
-def test_median_of_columns_is_numpys_median():
-    """The locator grid's bin floor uses the column medians without np.median (which imports numpy.ma): the
-    same values, bit for bit, for odd and even counts and columns of different scales."""
-    rng = np.random.default_rng(3)
-    for n in (1, 2, 3, 10, 11, 1000, 1001):
-        a = rng.random((n, 3)) * np.array([1e-3, 1.0, 7.3])
-        assert np.array_equal(median_of_columns(a), np.median(a, axis=0)), n
