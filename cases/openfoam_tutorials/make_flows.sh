@@ -35,23 +35,7 @@ dt() { python3 -c "print(f'{$2 - $1:.1f}')"; }
 prepare_pipeCyclic() {
     topoSet > log.topoSet 2>&1
     refineHexMesh c0 -overwrite > log.refineHexMesh 2>&1
-    python3 - <<'PY'
-from pathlib import Path
-p = Path("0.orig/U"); s = p.read_text()
-a = s[s.index("    inlet\n"):s.index("    outlet\n")]
-p.write_text(s.replace(a, """    inlet
-    {
-        type            cylindricalInletVelocity;   // the tutorial's codedFixedValue v = (1, 2z, -2y)
-        origin          (0 0 0);
-        axis            (1 0 0);
-        axialVelocity   constant 1;
-        radialVelocity  constant 0;
-        rpm             constant -19.0985931710274; // omega = -2 rad/s about x
-        value           $internalField;
-    }
-
-"""))
-PY
+    python3 "$HERE/pipeCyclic_inlet.py" 0.orig/U
     rm -rf 0 && cp -r 0.orig 0
 }
 

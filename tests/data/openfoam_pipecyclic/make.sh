@@ -14,23 +14,7 @@ SRC=/usr/share/doc/openfoam-examples/examples/incompressible/simpleFoam/pipeCycl
 rm -rf constant system 0 0.orig [1-9]* VTK log.* case.foam postProcessing
 cp -r "$SRC"/constant "$SRC"/system "$SRC"/0.orig .
 chmod -R u+w constant system 0.orig
-python3 - <<'PY'
-from pathlib import Path
-p = Path("0.orig/U"); s = p.read_text()
-a = s[s.index("    inlet\n"):s.index("    outlet\n")]
-p.write_text(s.replace(a, """    inlet
-    {
-        type            cylindricalInletVelocity;   // the tutorial's codedFixedValue v = (1, 2z, -2y)
-        origin          (0 0 0);
-        axis            (1 0 0);
-        axialVelocity   constant 1;
-        radialVelocity  constant 0;
-        rpm             constant -19.0985931710274; // omega = -2 rad/s about x
-        value           $internalField;
-    }
-
-"""))
-PY
+python3 ../../../cases/openfoam_tutorials/pipeCyclic_inlet.py 0.orig/U
 sed -i 's/^endTime .*/endTime         300;/; s/^writeInterval .*/writeInterval   300;/' system/controlDict
 blockMesh > log.blockMesh 2>&1
 topoSet > log.topoSet 2>&1
