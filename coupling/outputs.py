@@ -57,15 +57,26 @@ def write_trajectories(out: Path, samples, diameters, patch_names) -> None:
     write_trajectory_lines(out / "trajectories.vtp", pid, t, xyz, np.asarray(diameters)[pid])
 
 
-def write_trajectory_lines(path: Path, pid, t, xyz, diameter) -> None:
-    """trajectories.vtp: one polyline per particle from samples sorted by (particle, time)."""
+def write_trajectory_lines(path: Path, pid, t, xyz, diameter, periodic=None) -> None:
+    """trajectories.vtp: one polyline per particle from samples sorted by (particle, time), broken where the
+    particle went through a periodic pair between two samples (``periodic``: the tracker's rows Q | t,
+    tracking/periodic.py): a sample is taken to be across a seam from the one before when it lies nearer that
+    one's periodic image than that one itself, and the line is not drawn across the passage."""
     from .surface import SurfaceMesh
 
-    starts = np.flatnonzero(np.r_[True, pid[1:] != pid[:-1]]) if len(pid) else np.zeros(0, np.int64)
+    xyz = np.asarray(xyz, float).reshape(-1, 3)
+    new = np.r_[True, pid[1:] != pid[:-1]] if len(pid) else np.zeros(0, bool)
+    if periodic is not None and len(periodic) and len(pid) > 1:
+        a, b = xyz[:-1], xyz[1:]
+        direct = np.linalg.norm(b - a, axis=1)
+        image = np.min([np.linalg.norm(b - (a @ row[:9].reshape(3, 3).T + row[9:]), axis=1) for row in periodic],
+                       axis=0)
+        new[1:] |= image < direct
+    starts = np.flatnonzero(new)
     ends = np.r_[starts[1:], len(pid)]
     lines = np.concatenate([np.r_[e - s, np.arange(s, e)] for s, e in zip(starts, ends, strict=True)]) \
         if len(starts) else np.zeros(0, np.int64)
-    poly = SurfaceMesh(np.asarray(xyz, float).reshape(-1, 3), lines=lines) if len(pid) else SurfaceMesh()
+    poly = SurfaceMesh(xyz, lines=lines) if len(pid) else SurfaceMesh()
     poly.point_data["time"] = t
     poly.point_data["diameter"] = diameter
     poly.point_data["particle"] = pid

@@ -289,7 +289,7 @@ def run_scene(scene: Scene, output_dir=None, count=None, seed=None, progress=sys
         _die_here_for_tests("writing")
         boundary.save(tmp / "boundary.vtp")
         if engine.trajectories:
-            _trajectory_lines(tmp)
+            _trajectory_lines(tmp, engine.tracker.ptab)
         write_collection(tmp / "results.vtm", ["deposition.vtp", "boundary.vtp"]
                          + (["trajectories.vtp"] if engine.trajectories else []))
         if scene.output["picture"] if pictures is None else pictures:
@@ -343,9 +343,9 @@ def _fingerprint(scene, engine, chunk_size, count, seed) -> dict:
             "version": __version__, "flow": [str(f), st.st_size if st else 0, st.st_mtime_ns if st else 0]}
 
 
-def _trajectory_lines(folder: Path) -> None:
+def _trajectory_lines(folder: Path, periodic=None) -> None:
     """trajectories.vtp from the run's trajectories.h5 (the samples are bounded by [output]
-    trajectory_particles, not by the cloud)."""
+    trajectory_particles, not by the cloud); lines break where a particle went through a periodic pair."""
     import h5py
 
     from .outputs import write_trajectory_lines
@@ -353,7 +353,7 @@ def _trajectory_lines(folder: Path) -> None:
     with h5py.File(folder / "trajectories.h5") as f:
         g = f["trajectories"]
         pid, t, xyz, d = (g[k][()] for k in ("particle", "time", "position", "diameter"))
-    write_trajectory_lines(folder / "trajectories.vtp", pid, t, xyz, d)
+    write_trajectory_lines(folder / "trajectories.vtp", pid, t, xyz, d, periodic)
 
 
 def _kept(merger, engine):

@@ -4,6 +4,7 @@ scene) and its foamToVTK export ([boundaries] periodic with the axis); the scene
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from coupling.run import run_scene
@@ -13,7 +14,7 @@ CASE = Path(__file__).resolve().parents[1] / "data" / "openfoam_pipecyclic"
 NOTE = "periodic 'side1' -> 'side2': rotation by -90 deg about the axis (1, 0, 0) through (0, 0, 0) m"
 
 
-def scene(tmp_path, flow, boundaries):
+def scene(tmp_path, flow, boundaries, output=""):
     path = tmp_path / "scene.toml"
     path.write_text(f"""
 [flow]
@@ -36,6 +37,7 @@ max_time = 60.0
 [output]
 directory = "{tmp_path / 'out'}"
 picture = false
+{output}
 """)
     return path
 
@@ -84,3 +86,26 @@ def test_periodic_scene_errors(tmp_path, boundaries, words):
         sc = load_scene(scene(tmp_path, CASE, boundaries))
         run_scene(sc, progress=None)
     assert words in str(err.value)
+
+
+def test_trajectories_break_at_the_periodic_seam(tmp_path):
+    """trajectories.vtp draws no chord across the sector where a particle went through the periodic sides: every
+    segment turns by less than 45 degrees about the axis (a chord from side2 back to side1 would turn by ~90), and
+    some lines are broken (more polylines than particles)."""
+    import pyvista as pv
+
+    base = 'walls = ["walls"]\noutlets = ["outlet"]\ninlets = ["inlet"]\n'
+    out = "trajectories = true\ntrajectory_interval = 0.05"
+    run_scene(load_scene(scene(tmp_path, CASE, base, out)), progress=None)
+    lines = pv.read(tmp_path / "out" / "trajectories.vtp")
+    conn = lines.lines
+    n_lines, i, turn = 0, 0, []
+    while i < len(conn):
+        k = conn[i]
+        ids = conn[i + 1:i + 1 + k]
+        turn.append(np.abs(np.diff(np.arctan2(lines.points[ids, 1], lines.points[ids, 2]))))
+        n_lines += 1
+        i += k + 1
+    turn = np.concatenate(turn)
+    assert len(turn) > 1000 and np.degrees(turn.max()) < 45.0
+    assert n_lines > len(np.unique(lines.point_data["particle"]))
