@@ -480,9 +480,10 @@ class FlowField:
 
     def resolve_patch_types(self, patch_types=None):
         """Type of every patch: the user's choice, else the file's (OpenFOAM wall -> wall; symmetryPlane,
-        symmetry, empty, wedge -> symmetry). A patch with neither is a PatchError naming it, never a silent wall:
-        an OpenFOAM inlet or outlet has type 'patch', which says neither (nor does a Gmsh group or a patch
-        file). The error's ``untyped`` attribute maps each such patch to its OpenFOAM type (or None)."""
+        symmetry, empty, wedge -> symmetry; cyclic, cyclicAMI -> periodic, paired by tracking/periodic.py). A
+        patch with neither is a PatchError naming it, never a silent wall: an OpenFOAM inlet or outlet has type
+        'patch', which says neither (nor does a Gmsh group or a patch file). The error's ``untyped`` attribute
+        maps each such patch to its OpenFOAM type (or None)."""
         patch_types = dict(patch_types or {})
         for name, kind in patch_types.items():
             self.patch_index(name)
@@ -847,7 +848,8 @@ def _read_surfaces(patch_files):
 
 
 def read_openfoam_boundary_types(case):
-    """{patch: our type or None} from constant/polyMesh/boundary (wall, symmetry*, empty, wedge, patch)."""
+    """{patch: our type or None} from constant/polyMesh/boundary (wall, symmetry*, empty, wedge, cyclic*,
+    patch)."""
     path = os.path.join(case, "constant", "polyMesh", "boundary")
     if not os.path.exists(path):
         return {}
