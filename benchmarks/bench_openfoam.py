@@ -50,29 +50,14 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from foam_lagrangian import foam, of_env, stuck_per_diameter, write_cloud, write_constant, write_system  # noqa: E402
+
 CASE = ROOT / "cases" / "cylinder_crossflow"
 DIAMETERS = (2e-6, 3e-6, 5e-6, 10e-6)
 RHO_P = 2650.0  # quartz (bouncestick's materials library)
 END_TIME = 0.05
-HEADER = """FoamFile
-{{
-    version     2.0;
-    format      ascii;
-    class       {cls};
-    location    "{loc}";
-    object      {obj};
-}}
-"""
-
-
-def foam(cls, loc, obj, body):
-    return HEADER.format(cls=cls, loc=loc, obj=obj) + body
-
-
-def of_env():
-    env = dict(os.environ)
-    env.setdefault("WM_PROJECT_DIR", "/usr/share/openfoam")
-    return env
 
 
 def build_mesh(template: Path):
@@ -80,16 +65,9 @@ def build_mesh(template: Path):
     import pyvista as pv
     from scipy.spatial import cKDTree
 
-    (template / "system").mkdir(parents=True, exist_ok=True)
+    write_system(template, END_TIME, 1e-3)
     (template / "constant").mkdir(exist_ok=True)
     shutil.copy(CASE / "system" / "blockMeshDict", template / "system" / "blockMeshDict")
-    # as the icoUncoupledKinematicParcelFoam tutorial (hopper): no equations are solved, transient tracking
-    schemes = "".join(f"{k}Schemes {{ default none; }}\n" for k in ("ddt", "grad", "div", "laplacian"))
-    (template / "system" / "fvSchemes").write_text(foam("dictionary", "system", "fvSchemes", f"""
-{schemes}interpolationSchemes {{ default linear; }}
-"""))
-    (template / "system" / "fvSolution").write_text(foam("dictionary", "system", "fvSolution", "\nsolvers { }\n"))
-    (template / "system" / "controlDict").write_text(control_dict())
     log = subprocess.run(["blockMesh", "-case", str(template)], capture_output=True, text=True, env=of_env())
     if log.returncode:
         sys.exit(f"blockMesh failed:\n{log.stdout[-2000:]}{log.stderr[-2000:]}")
@@ -104,26 +82,6 @@ def build_mesh(template: Path):
         sys.exit(f"the blockMesh mesh ({mesh.n_cells} cells) is not flow.vtu's ({vtu.n_cells}); max distance "
                  f"{dist.max():.3g} m")
     return perm, np.asarray(vtu.cell_data["U"], dtype=np.float64)
-
-
-def control_dict(delta_t=1e-3):
-    return foam("dictionary", "system", "controlDict", f"""
-application     icoUncoupledKinematicParcelFoam;
-startFrom       startTime;
-startTime       0;
-stopAt          endTime;
-endTime         {END_TIME};
-deltaT          {delta_t};
-writeControl    runTime;
-writeInterval   {END_TIME};
-purgeWrite      0;
-writeFormat     binary;
-writePrecision  10;
-writeCompression off;
-timeFormat      general;
-timePrecision   6;
-runTimeModifiable false;
-""")
 
 
 def write_case(case: Path, template: Path, perm, U, points):
@@ -151,96 +109,10 @@ boundaryField
     frontAndBack {{ type empty; }}
 }}
 """))
-    (case / "constant" / "transportProperties").write_text(foam("dictionary", "constant", "transportProperties", """
-rhoInf          1.2;
-transportModel  Newtonian;
-nu              1.5e-05;
-"""))
-    (case / "constant" / "turbulenceProperties").write_text(
-        foam("dictionary", "constant", "turbulenceProperties", "\nsimulationType laminar;\n"))
-    (case / "constant" / "g").write_text(foam("uniformDimensionedVectorField", "constant", "g", """
-dimensions      [0 1 -2 0 0 0 0];
-value           (0 0 0);
-"""))
-    models = []
-    for i, d in enumerate(DIAMETERS):
-        body = "\n".join(f"({p[0]:.17g} {p[1]:.17g} {p[2]:.17g})" for p in points)
-        (case / "constant" / f"positions{i}").write_text(
-            foam("vectorField", "constant", f"positions{i}", f"\n{len(points)}\n(\n{body}\n)\n"))
-        models.append(f"""        model{i}
-        {{
-            type            manualInjection;
-            massTotal       0;
-            parcelBasisType fixed;
-            nParticle       1;
-            SOI             0;
-            positionsFile   "positions{i}";
-            U0              (15 0 0);
-            sizeDistribution
-            {{
-                type        fixedValue;
-                fixedValueDistribution {{ value {d:g}; }}
-            }}
-        }}""")
-    (case / "constant" / "kinematicCloudProperties").write_text(
-        foam("dictionary", "constant", "kinematicCloudProperties", f"""
-solution
-{{
-    active          true;
-    coupled         false;
-    transient       yes;
-    cellValueSourceCorrection off;
-    maxCo           0.3;
-    sourceTerms {{ schemes {{ }} }}
-    interpolationSchemes
-    {{
-        rho             cell;
-        U               cellPoint;
-        mu              cell;
-    }}
-    integrationSchemes {{ U analytical; }}
-}}
-
-constantProperties
-{{
-    rho0            {RHO_P};
-    youngsModulus   7e10;
-    poissonsRatio   0.17;
-}}
-
-subModels
-{{
-    particleForces {{ sphereDrag; }}
-    injectionModels
-    {{
-{chr(10).join(models)}
-    }}
-    dispersionModel none;
-    patchInteractionModel localInteraction;
-    localInteractionCoeffs
-    {{
-        patches
-        (
-            cylinder {{ type stick; }}
-            "(inlet|outlet)" {{ type escape; }}
-            sides {{ type rebound; e 1; mu 0; }}
-        );
-    }}
-    surfaceFilmModel none;
-    stochasticCollisionModel none;
-    collisionModel none;
-}}
-
-cloudFunctions
-{{
-    patchPostProcessing1
-    {{
-        type            patchPostProcessing;
-        maxStoredParcels 100000000;
-        patches         (cylinder);
-    }}
-}}
-"""))
+    write_constant(case, 1.2, 1.5e-5)
+    write_cloud(case, DIAMETERS, points, (15.0, 0.0, 0.0), RHO_P, """            cylinder { type stick; }
+            "(inlet|outlet)" { type escape; }
+            sides { type rebound; e 1; mu 0; }""", "cylinder")
 
 
 def scene_text(points_file, count, out_dir):
@@ -314,16 +186,7 @@ def run_openfoam(case: Path):
                                           marks=("Starting time loop", "End"))
     (case / "log.icoUncoupledKinematicParcelFoam").write_text(text)
     loop = seen.get("End", wall) - seen.get("Starting time loop", 0.0)
-    stuck = np.zeros(len(DIAMETERS), dtype=np.int64)
-    for post in (case / "postProcessing").rglob("*.post"):
-        rows = [ln.split() for ln in post.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
-        head = [ln for ln in post.read_text().splitlines() if ln.startswith("#")]
-        cols = head[-1].lstrip("#").split() if head else []
-        if "d" not in cols:
-            continue
-        d = np.array([float(r[cols.index("d")]) for r in rows])
-        for i, di in enumerate(DIAMETERS):
-            stuck[i] += int(np.count_nonzero(np.isclose(d, di, rtol=1e-6)))
+    stuck = stuck_per_diameter(case, DIAMETERS)
     total = re.findall(r"patch cylinder.*?\n\s*-\s*stick\s*=\s*(\d+)", text, flags=re.S)
     return {"wall": wall, "cpu": timed_process.cpu, "rss": rss, "loop": loop, "stuck": stuck.tolist(),
             "stuck_total_log": int(total[-1]) if total else None}

@@ -36,19 +36,9 @@ FLOW = HERE / "run" / "pipeCyclic"
 DIAMETERS = (10e-6, 100e-6, 500e-6)
 RHO_P = 2650.0
 END_TIME = 40.0
-HEADER = """FoamFile
-{{
-    version     2.0;
-    format      ascii;
-    class       {cls};
-    location    "{loc}";
-    object      {obj};
-}}
-"""
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
-
-def foam(cls, loc, obj, body):
-    return HEADER.format(cls=cls, loc=loc, obj=obj) + body
+from foam_lagrangian import of_env, stuck_per_diameter, write_cloud, write_constant, write_system  # noqa: E402
 
 
 def starts(count, seed):
@@ -61,95 +51,22 @@ def starts(count, seed):
 def write_openfoam(case: Path, points):
     if case.exists():
         shutil.rmtree(case)
-    (case / "system").mkdir(parents=True)
-    (case / "constant").mkdir()
+    (case / "constant").mkdir(parents=True)
     shutil.copytree(FLOW / "constant" / "polyMesh", case / "constant" / "polyMesh")
     times = sorted((d for d in FLOW.iterdir() if d.is_dir() and re.fullmatch(r"[0-9.]+", d.name)),
                    key=lambda d: float(d.name))
     (case / "0").mkdir()
     shutil.copy(times[-1] / "U", case / "0" / "U")
-    schemes = "".join(f"{k}Schemes {{ default none; }}\n" for k in ("ddt", "grad", "div", "laplacian"))
-    (case / "system" / "fvSchemes").write_text(foam("dictionary", "system", "fvSchemes",
-                                                    f"\n{schemes}interpolationSchemes {{ default linear; }}\n"))
-    (case / "system" / "fvSolution").write_text(foam("dictionary", "system", "fvSolution", "\nsolvers { }\n"))
-    (case / "system" / "controlDict").write_text(foam("dictionary", "system", "controlDict", f"""
-application     icoUncoupledKinematicParcelFoam;
-startFrom       startTime;
-startTime       0;
-stopAt          endTime;
-endTime         {END_TIME};
-deltaT          0.1;
-writeControl    runTime;
-writeInterval   {END_TIME};
-writeFormat     binary;
-writePrecision  10;
-timeFormat      general;
-timePrecision   6;
-runTimeModifiable false;
-"""))
-    transport = "\nrhoInf 1000;\ntransportModel Newtonian;\nnu 1e-06;\n"  # water, the tutorial's nu
-    (case / "constant" / "transportProperties").write_text(foam("dictionary", "constant", "transportProperties",
-                                                                transport))
-    (case / "constant" / "turbulenceProperties").write_text(foam("dictionary", "constant", "turbulenceProperties",
-                                                                 "\nsimulationType laminar;\n"))
-    (case / "constant" / "g").write_text(foam("uniformDimensionedVectorField", "constant", "g",
-                                              "\ndimensions [0 1 -2 0 0 0 0];\nvalue (0 0 0);\n"))
-    body = "\n".join(f"({p[0]:.17g} {p[1]:.17g} {p[2]:.17g})" for p in points)
-    (case / "constant" / "positions").write_text(foam("vectorField", "constant", "positions",
-                                                      f"\n{len(points)}\n(\n{body}\n)\n"))
-    models = "\n".join(f"""        model{i}
-        {{
-            type            manualInjection;
-            massTotal       0;
-            parcelBasisType fixed;
-            nParticle       1;
-            SOI             0;
-            positionsFile   "positions";
-            U0              (1 0 0);
-            sizeDistribution {{ type fixedValue; fixedValueDistribution {{ value {d:g}; }} }}
-        }}""" for i, d in enumerate(DIAMETERS))
-    (case / "constant" / "kinematicCloudProperties").write_text(foam("dictionary", "constant",
-                                                                     "kinematicCloudProperties", f"""
-solution
-{{
-    active true; coupled false; transient yes; cellValueSourceCorrection off; maxCo 0.3;
-    sourceTerms {{ schemes {{ }} }}
-    interpolationSchemes {{ rho cell; U cellPoint; mu cell; }}
-    integrationSchemes {{ U analytical; }}
-}}
-constantProperties {{ rho0 {RHO_P}; youngsModulus 7e10; poissonsRatio 0.17; }}
-subModels
-{{
-    particleForces {{ sphereDrag; }}
-    injectionModels
-    {{
-{models}
-    }}
-    dispersionModel none;
-    patchInteractionModel localInteraction;
-    localInteractionCoeffs
-    {{
-        patches
-        (
-            walls {{ type stick; }}
-            "(inlet|outlet)" {{ type escape; }}
-            "(side1|side2)" {{ type none; }}  // none: left to the cyclicAMI patch, which carries the parcel over
-        );
-    }}
-    surfaceFilmModel none;
-    stochasticCollisionModel none;
-    collisionModel none;
-}}
-cloudFunctions
-{{
-    patchPostProcessing1 {{ type patchPostProcessing; maxStoredParcels 100000000; patches (walls); }}
-}}
-"""))
+    write_system(case, END_TIME, 0.1)
+    write_constant(case, 1000.0, 1e-6)  # water, the tutorial's nu
+    write_cloud(case, DIAMETERS, points, (1.0, 0.0, 0.0), RHO_P, """            walls { type stick; }
+            "(inlet|outlet)" { type escape; }
+            "(side1|side2)" { type none; }  // none: left to the cyclicAMI patch, which carries the parcel over""",
+                "walls")
 
 
 def run_openfoam(case: Path):
-    env = dict(os.environ)
-    env.setdefault("WM_PROJECT_DIR", "/usr/share/openfoam")
+    env = of_env()
     t0 = time.perf_counter()
     p = subprocess.run(["icoUncoupledKinematicParcelFoam", "-case", str(case)], capture_output=True, text=True,
                        env=env)
@@ -157,16 +74,7 @@ def run_openfoam(case: Path):
     (case / "log.icoUncoupledKinematicParcelFoam").write_text(p.stdout + p.stderr)
     if p.returncode:
         sys.exit(f"OpenFOAM failed:\n{(p.stdout + p.stderr)[-3000:]}")
-    stuck = np.zeros(len(DIAMETERS), dtype=np.int64)
-    for post in (case / "postProcessing").rglob("*.post"):
-        lines = post.read_text().splitlines()
-        head = [ln for ln in lines if ln.startswith("#")]
-        cols = head[-1].lstrip("#").split() if head else []
-        if "d" not in cols:
-            continue
-        d = np.array([float(ln.split()[cols.index("d")]) for ln in lines if ln.strip() and not ln.startswith("#")])
-        for i, di in enumerate(DIAMETERS):
-            stuck[i] += int(np.count_nonzero(np.isclose(d, di, rtol=1e-6)))
+    stuck = stuck_per_diameter(case, DIAMETERS)
     return wall, stuck, p.stdout, on_wall(case, env)
 
 

@@ -62,4 +62,3 @@ def test_locate_walk_and_linear_interpolation():
     out = ~inside
     on_bnd = np.min(np.minimum(np.abs(end[out]), np.abs(1 - end[out])), axis=1)
     assert np.all(out_b[out] >= 0) and np.all(on_bnd < 1e-9)
-

@@ -1,0 +1,171 @@
+"""The OpenFOAM side of the peer comparisons (benchmarks/bench_openfoam.py, cases/openfoam_tutorials/
+peer_pipeCyclic.py): the dictionaries of an icoUncoupledKinematicParcelFoam run that tracks one-way parcels
+through a frozen flow (as the solver's hopper tutorial: no equations are solved), and the parcels' stick fates
+read back from patchPostProcessing."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+HEADER = """FoamFile
+{{
+    version     2.0;
+    format      ascii;
+    class       {cls};
+    location    "{loc}";
+    object      {obj};
+}}
+"""
+
+
+def foam(cls, loc, obj, body):
+    return HEADER.format(cls=cls, loc=loc, obj=obj) + body
+
+
+def of_env():
+    env = dict(os.environ)
+    env.setdefault("WM_PROJECT_DIR", "/usr/share/openfoam")
+    return env
+
+
+def write_system(case: Path, end_time: float, delta_t: float) -> None:
+    """system/: no schemes (nothing is solved), linear interpolation, a controlDict that writes once at the end."""
+    (case / "system").mkdir(parents=True, exist_ok=True)
+    schemes = "".join(f"{k}Schemes {{ default none; }}\n" for k in ("ddt", "grad", "div", "laplacian"))
+    (case / "system" / "fvSchemes").write_text(foam("dictionary", "system", "fvSchemes", f"""
+{schemes}interpolationSchemes {{ default linear; }}
+"""))
+    (case / "system" / "fvSolution").write_text(foam("dictionary", "system", "fvSolution", "\nsolvers { }\n"))
+    (case / "system" / "controlDict").write_text(foam("dictionary", "system", "controlDict", f"""
+application     icoUncoupledKinematicParcelFoam;
+startFrom       startTime;
+startTime       0;
+stopAt          endTime;
+endTime         {end_time};
+deltaT          {delta_t};
+writeControl    runTime;
+writeInterval   {end_time};
+purgeWrite      0;
+writeFormat     binary;
+writePrecision  10;
+writeCompression off;
+timeFormat      general;
+timePrecision   6;
+runTimeModifiable false;
+"""))
+
+
+def write_constant(case: Path, rho_inf: float, nu: float) -> None:
+    """constant/: the fluid's density and kinematic viscosity, laminar, no gravity."""
+    (case / "constant").mkdir(parents=True, exist_ok=True)
+    (case / "constant" / "transportProperties").write_text(foam("dictionary", "constant", "transportProperties", f"""
+rhoInf          {rho_inf:g};
+transportModel  Newtonian;
+nu              {nu:g};
+"""))
+    (case / "constant" / "turbulenceProperties").write_text(
+        foam("dictionary", "constant", "turbulenceProperties", "\nsimulationType laminar;\n"))
+    (case / "constant" / "g").write_text(foam("uniformDimensionedVectorField", "constant", "g", """
+dimensions      [0 1 -2 0 0 0 0];
+value           (0 0 0);
+"""))
+
+
+def write_cloud(case: Path, diameters, points, u0, rho_p: float, interactions: str, post_patches: str) -> None:
+    """constant/kinematicCloudProperties: one parcel (of one particle) of each diameter at each point, started at
+    ``u0`` at time 0; sphereDrag, analytical integration, maxCo 0.3, cellPoint velocity; ``interactions`` the
+    localInteraction patch list (every patch must be named), ``post_patches`` those whose hits patchPostProcessing
+    records (what :func:`stuck_per_diameter` reads)."""
+    body = "\n".join(f"({p[0]:.17g} {p[1]:.17g} {p[2]:.17g})" for p in points)
+    (case / "constant" / "positions").write_text(
+        foam("vectorField", "constant", "positions", f"\n{len(points)}\n(\n{body}\n)\n"))
+    models = "\n".join(f"""        model{i}
+        {{
+            type            manualInjection;
+            massTotal       0;
+            parcelBasisType fixed;
+            nParticle       1;
+            SOI             0;
+            positionsFile   "positions";
+            U0              ({u0[0]:g} {u0[1]:g} {u0[2]:g});
+            sizeDistribution
+            {{
+                type        fixedValue;
+                fixedValueDistribution {{ value {d:g}; }}
+            }}
+        }}""" for i, d in enumerate(diameters))
+    (case / "constant" / "kinematicCloudProperties").write_text(
+        foam("dictionary", "constant", "kinematicCloudProperties", f"""
+solution
+{{
+    active          true;
+    coupled         false;
+    transient       yes;
+    cellValueSourceCorrection off;
+    maxCo           0.3;
+    sourceTerms {{ schemes {{ }} }}
+    interpolationSchemes
+    {{
+        rho             cell;
+        U               cellPoint;
+        mu              cell;
+    }}
+    integrationSchemes {{ U analytical; }}
+}}
+
+constantProperties
+{{
+    rho0            {rho_p};
+    youngsModulus   7e10;
+    poissonsRatio   0.17;
+}}
+
+subModels
+{{
+    particleForces {{ sphereDrag; }}
+    injectionModels
+    {{
+{models}
+    }}
+    dispersionModel none;
+    patchInteractionModel localInteraction;
+    localInteractionCoeffs
+    {{
+        patches
+        (
+{interactions}
+        );
+    }}
+    surfaceFilmModel none;
+    stochasticCollisionModel none;
+    collisionModel none;
+}}
+
+cloudFunctions
+{{
+    patchPostProcessing1
+    {{
+        type            patchPostProcessing;
+        maxStoredParcels 100000000;
+        patches         ({post_patches});
+    }}
+}}
+"""))
+
+
+def stuck_per_diameter(case: Path, diameters) -> np.ndarray:
+    """The parcels of each diameter that patchPostProcessing recorded (a stick wall records each once)."""
+    stuck = np.zeros(len(diameters), dtype=np.int64)
+    for post in (case / "postProcessing").rglob("*.post"):
+        lines = post.read_text().splitlines()
+        head = [ln for ln in lines if ln.startswith("#")]
+        cols = head[-1].lstrip("#").split() if head else []
+        if "d" not in cols:
+            continue
+        d = np.array([float(ln.split()[cols.index("d")]) for ln in lines if ln.strip() and not ln.startswith("#")])
+        for i, di in enumerate(diameters):
+            stuck[i] += int(np.count_nonzero(np.isclose(d, di, rtol=1e-6)))
+    return stuck
