@@ -193,8 +193,17 @@ def locate_point(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     k = int((x[2] - g_origin[2]) * g_inv_h[2])
     if i < 0 or j < 0 or k < 0 or i >= g_dims[0] or j >= g_dims[1] or k >= g_dims[2]:
         return -1
-    b = (i * g_dims[1] + j) * g_dims[2] + k
     lam = np.empty(4)
+    best, bestv = _best_in_bin(x, F, g_start, g_items, (i * g_dims[1] + j) * g_dims[2] + k, lam)
+    if bestv < -tol:
+        return -1
+    return best
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _best_in_bin(x, F, g_start, g_items, b, lam):
+    """(tet, its least barycentric coordinate at x) for the first candidate of grid bin b that contains x, else
+    the candidate whose least coordinate is largest; (-1, -inf) for an empty bin."""
     best = -1
     bestv = -np.inf
     for q in range(g_start[b], g_start[b + 1]):
@@ -206,9 +215,7 @@ def locate_point(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
             best = t
             if m >= 0.0:
                 break
-    if bestv < -tol:
-        return -1
-    return best
+    return best, bestv
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -220,21 +227,13 @@ def locate_into(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     more than locate_point's tolerance in small cells).  The grid bin is clamped into the grid; among its tets,
     the one whose least barycentric coordinate is largest, if that is >= -tol; x is moved to the point of that
     tet's closure with the negative coordinates set to 0 and the others scaled to sum 1 (a shift of the order of
-    the mismatch).  Returns the tet, or -1 (x unchanged)."""
+    the mismatch); a tet that contains x is taken as it is, as locate_point does.  Returns the tet, or -1 (x
+    unchanged)."""
     i = min(max(int((x[0] - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
     j = min(max(int((x[1] - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
     k = min(max(int((x[2] - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
-    b = (i * g_dims[1] + j) * g_dims[2] + k
     lam = np.empty(4)
-    best = -1
-    bestv = -np.inf
-    for q in range(g_start[b], g_start[b + 1]):
-        t = g_items[q]
-        bary(F, t, x[0], x[1], x[2], lam)
-        m = min(min(lam[0], lam[1]), min(lam[2], lam[3]))
-        if m > bestv:
-            bestv = m
-            best = t
+    best, bestv = _best_in_bin(x, F, g_start, g_items, (i * g_dims[1] + j) * g_dims[2] + k, lam)
     if best < 0 or bestv < -tol:
         return -1
     if bestv >= 0.0:
