@@ -89,14 +89,12 @@ def patch_types(scene: Scene, flow: FlowField) -> dict[str, str]:
                 raise SceneError(f"[boundaries] {key}: patch {name!r} does not exist; patches are "
                                  f"{list(flow.patch_names)}{hint}")
             out[name] = kind
-    for item in scene.boundaries["periodic"]:
-        for name in item["patches"] if isinstance(item, dict) else item:
+    for pair in scene.boundaries["periodic"]:  # PeriodicPairs; a patch in two lists is an error at load
+        for name in (pair.a, pair.b):
             if name not in flow.patch_names:
                 raise SceneError(f"[boundaries] periodic: patch {name!r} does not exist; patches are "
                                  f"{list(flow.patch_names)}")
-            if out.setdefault(name, "periodic") != "periodic":
-                listed = {v: k for k, v in kinds.items()}[out[name]]
-                raise SceneError(f"[boundaries] periodic: patch {name!r} is also in [boundaries] {listed}")
+            out[name] = "periodic"
     if flow.uncovered and UNCOVERED not in out:
         raise SceneError(f"{flow.uncovered}; assign them a type in [boundaries], e.g. walls = [..., "
                          f"\"{UNCOVERED}\"] or symmetry = [\"{UNCOVERED}\"]")

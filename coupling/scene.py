@@ -102,22 +102,7 @@ FLOW = {
 }
 BOUNDARIES = {k: Key(list, [], list_of_str) for k in ("walls", "outlets", "inlets", "symmetry")}
 
-
-def _periodic_pairs(v):
-    """[boundaries] periodic: pairs ["a", "b"] or tables {patches = ["a", "b"], rotation_axis = [...], ...}
-    (tracking/periodic.py checks each)."""
-    from tracking.errors import InputError
-    from tracking.periodic import PeriodicPair
-
-    for item in v:
-        try:
-            PeriodicPair.parse(item, "pair")
-        except InputError as exc:
-            return str(exc)
-    return None
-
-
-BOUNDARIES["periodic"] = Key(list, [], _periodic_pairs)
+BOUNDARIES["periodic"] = Key(list, [])  # pairs, each checked by tracking.periodic.PeriodicPair.parse at load
 PARTICLES = {
     "material": Key(str, REQUIRED),
     "diameters": Key((list, dict), REQUIRED),
@@ -424,10 +409,17 @@ def load_scene(path, overrides: dict | None = None) -> Scene:
         raise SceneError(f"[flow] patch_files must be a table of name = \"file\", got {flow['patch_files']!r}")
     flow["patch_files"] = {k: (base / v).resolve() for k, v in flow["patch_files"].items()}
     boundaries = validate(doc.get("boundaries", {}), BOUNDARIES, "boundaries")
+    from tracking.errors import InputError as PairError
+    from tracking.periodic import PeriodicPair
+
+    try:
+        boundaries["periodic"] = [PeriodicPair.parse(item, "pair") for item in boundaries["periodic"]]
+    except PairError as exc:
+        raise SceneError(f"[boundaries] periodic {exc}") from None
     seen: dict[str, str] = {}
     for kind, names in boundaries.items():
         if kind == "periodic":  # pairs: the patches of each
-            names = [n for item in names for n in (item["patches"] if isinstance(item, dict) else item)]
+            names = [n for pair in names for n in (pair.a, pair.b)]
         for name in names:
             if name in seen:
                 raise SceneError(f"[boundaries] patch {name!r} is listed in both {seen[name]} and {kind}")
