@@ -12,8 +12,11 @@ lower plane of the thin axis; the edges of a patch are chained into polylines (a
 Bodies of revolution in 3-D: a wall patch whose normals all lie in one plane and whose face centres,
 projected on that plane, lie on a circle (relative rms < 1e-2) that they face out of, over half a turn at
 least (a cylinder across a 3-D domain; not the curved walls of a duct bend), is binned
-by angle about its axis, one bin per angular column of faces, mass and area summed per bin. Other 3-D walls
-(a duct bend) have no natural line; they get no profile, and ``wall_profiles`` leaves them out.
+by angle about its axis, one bin per angular column of faces, mass and area summed per bin. The inside of a
+duct of revolution (a pipe, a periodic sector of one, a cone: ``unwrapped.duct_of_revolution``) is binned by
+distance along its axis, one bin per axial column of faces (up to 200 even bins on an unstructured wall),
+each row the circumferential sum. Other 3-D walls (a duct bend) have no natural line; they get no profile,
+and ``wall_profiles`` leaves them out.
 
 Each profile row sums its faces: area, stuck mass, impacts; per-area values are sums / area (fluxes are
 area-weighted), so the rows' areas add up to the patch's.
@@ -51,8 +54,9 @@ class Profile:
     """One wall line: rows in order along it, each summing one or more wall faces.
 
     kind: 'arc_length' (open chain), 'angle' (circle or body of revolution), 'signed_arc_length' (other
-    closed chain). s [m] is the arc length of each row's midpoint (for circles R times the angle in rad);
-    angle [deg] is set for 'angle' profiles only.
+    closed chain), 'axial_distance' (the inside of a duct of revolution). s [m] is the arc length of each row's
+    midpoint (for circles R times the angle in rad; for a duct the distance along the axis from its upstream
+    end); angle [deg] is set for 'angle' profiles only.
     """
 
     patch: str
@@ -253,16 +257,52 @@ def _profiles_revolution(dep, flow) -> list[Profile]:
     return out
 
 
+def _profiles_duct(dep, flow) -> list[Profile]:
+    """Each wall patch of a duct of revolution against the distance along the axis (from the wall's upstream
+    end, the axis oriented along the flow), one row per axial column of faces."""
+    from .unwrapped import duct_of_revolution
+
+    duct = duct_of_revolution(dep, flow)
+    if duct is None:
+        return []
+    centres, _, areas = face_geometry(dep)
+    ends = (np.asarray(dep.points, float) - duct.centre) @ duct.axis
+    along = (centres - duct.centre) @ duct.axis - ends.min()  # from the wall's upstream edge
+    columns = np.unique(np.round(along / max(np.ptp(along), 1e-300), 6))
+    if len(columns) > 400:  # an unstructured wall: even bins
+        edges = np.linspace(0.0, np.ptp(along), 201)
+        column_of = np.clip(np.searchsorted(edges, along, side="right") - 1, 0, 199)
+    else:
+        column_of = np.searchsorted(columns, np.round(along / max(np.ptp(along), 1e-300), 6))
+    patch = np.asarray(dep.cell_data["patch"], np.int64) if "patch" in dep.cell_data else np.zeros(len(areas), int)
+    names = patch_names(dep)
+    out = []
+    for p in np.unique(patch):
+        faces = np.flatnonzero(patch == p)
+        used, row_of = np.unique(column_of[faces], return_inverse=True)
+        row = np.full(len(areas), -1)
+        row[faces] = row_of.ravel()
+        cols = _columns(dep, row, len(used), areas)
+        s = np.bincount(row_of.ravel(), weights=along[faces] * areas[faces]) / cols["area"]
+        out.append(Profile(names[p], 0, "axial_distance", s, None, cols, float(np.ptp(ends)),
+                           float(np.average(duct.radius[faces], weights=areas[faces]))))
+    return out
+
+
 def wall_profiles(dep) -> list[Profile]:
-    """Profiles of every wall patch that is a line (2-D case) or a body of revolution (3-D); see the module."""
+    """Profiles of every wall patch that is a line (2-D case), a body of revolution or the inside of a duct of
+    revolution (3-D); see the module."""
     axis = thin_axis(dep)
     flow = map_flow_direction(dep)
-    return _profiles_2d(dep, axis, flow) if axis >= 0 else _profiles_revolution(dep, flow)
+    if axis >= 0:
+        return _profiles_2d(dep, axis, flow)
+    return _profiles_revolution(dep, flow) or _profiles_duct(dep, flow)
 
 
 def _x_label(kind: str, unit: str) -> str:
     return {"angle": "angle from the stagnation point [°]",
             "arc_length": f"arc length from the upstream end [{unit}]",
+            "axial_distance": f"distance along the axis from the upstream end [{unit}]",
             "signed_arc_length": f"arc length from the stagnation point [{unit}]"}[kind]
 
 
@@ -305,7 +345,8 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None) -> list[Pr
     from matplotlib.lines import Line2D
 
     unit, factor = length_unit(max(p.length for p in profiles))
-    kinds = [k for k in ("angle", "arc_length", "signed_arc_length") if any(p.kind == k for p in profiles)]
+    kinds = [k for k in ("angle", "arc_length", "signed_arc_length", "axial_distance")
+             if any(p.kind == k for p in profiles)]
     # margins [in]: tick labels and titles left and right, the title on top, x label and legend under each
     fig, axes = new_figure(8.5, 4.3 * len(kinds), left=0.85, right=0.95, top=0.4, bottom=1.0, rows=len(kinds),
                            gap=1.15)

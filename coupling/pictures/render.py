@@ -214,6 +214,11 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
         drawn = draw_section(dep, path, field, log, boundary, title, window_size)
         if drawn is not None:
             return drawn
+        from .unwrapped import draw_unwrapped  # the inside of a duct of revolution: unrolled flat, no VTK
+
+        drawn = draw_unwrapped(dep, path, field, log, title, window_size)
+        if drawn is not None:
+            return drawn
     use_egl_without_display()
     import pyvista as pv
 

@@ -71,9 +71,7 @@ def draw_section(dep, path, field: str = "stuck_mass_per_area", log: bool | None
     axis_box, counts = R._axis_box(focus)
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.cm import ScalarMappable
     from matplotlib.collections import PolyCollection
-    from matplotlib.colors import LogNorm, Normalize, to_rgba
     from matplotlib.figure import Figure
 
     w, h = window_size
@@ -83,13 +81,7 @@ def draw_section(dep, path, field: str = "stuck_mass_per_area", log: bool | None
     ax = fig.add_axes((LEFT / w, BOTTOM / h, 1.0 - (LEFT + 0.05 * w) / w, 1.0 - (BOTTOM + TOP + rise) / h))
     ax.set_facecolor("white")
     _add_fill(ax, boundary, axis, factor, (kr, ku))
-    colours = np.tile(to_rgba(R.NO_DEPOSIT), (n, 1))
-    if positive.any():
-        log_scale = R.use_log_scale(values, log)
-        clim, n_labels, fmt = R._colour_range(values[positive], log_scale)
-        norm = LogNorm(*clim) if log_scale else Normalize(*clim)
-        cmap = R._colormap()
-        colours[positive] = cmap(norm(np.clip(values[positive], *clim)))
+    colours, scale = face_colours(values, positive, log)
     ax.add_collection(PolyCollection(quads[:, :, [kr, ku]], facecolors=colours, edgecolors=colours, linewidths=0.3,
                                      zorder=2))
     _axes(ax, axis_box, counts, kr, ku, right[kr] < 0, up[ku] < 0, unit, (w, h))
@@ -98,15 +90,42 @@ def draw_section(dep, path, field: str = "stuck_mass_per_area", log: bool | None
         _flow_arrow(fig, box, np.array([flow @ right, flow @ up]), window_size)
     else:
         notes.append("flow direction not in the map")
-    if positive.any():
+    return finish(fig, path, dep, field, positive, scale, notes, title)
+
+
+def face_colours(values: np.ndarray, positive: np.ndarray, log: bool | None):
+    """(RGBA of each face, colour scale): the map's colours where the field is positive, light grey elsewhere;
+    the scale (norm, colour map, range, labels) is None when nothing is positive."""
+    from matplotlib.colors import LogNorm, Normalize, to_rgba
+
+    colours = np.tile(to_rgba(R.NO_DEPOSIT), (len(values), 1))
+    if not positive.any():
+        return colours, None
+    log_scale = R.use_log_scale(values, log)
+    clim, n_labels, fmt = R._colour_range(values[positive], log_scale)
+    norm = LogNorm(*clim) if log_scale else Normalize(*clim)
+    cmap = R._colormap()
+    colours[positive] = cmap(norm(np.clip(values[positive], *clim)))
+    return colours, SimpleNamespace(norm=norm, cmap=cmap, clim=clim, n_labels=n_labels, fmt=fmt, log=log_scale)
+
+
+def finish(fig, path, dep, field: str, positive: np.ndarray, scale, notes: list[str], title: str | None) -> Path:
+    """The colour bar (or the 'nothing stuck' line), the title and the notes, as ``render_map`` places them; the
+    PNG written at ``path``."""
+    from matplotlib.cm import ScalarMappable
+
+    h = fig.get_figheight() * DPI
+    if scale is not None:
         cax = fig.add_axes((BAR[0], BAR[1] / h, BAR[2], BAR[3] / h))
-        bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), cax=cax, orientation="horizontal")
-        ticks = (np.logspace(np.log10(clim[0]), np.log10(clim[1]), n_labels) if log_scale
-                 else np.linspace(clim[0], clim[1], n_labels))
-        bar.set_ticks(ticks, labels=[fmt % t for t in ticks])
+        bar = fig.colorbar(ScalarMappable(norm=scale.norm, cmap=scale.cmap), cax=cax, orientation="horizontal")
+        lo, hi = scale.clim
+        ticks = (np.logspace(np.log10(lo), np.log10(hi), scale.n_labels) if scale.log
+                 else np.linspace(lo, hi, scale.n_labels))
+        bar.set_ticks(ticks, labels=[scale.fmt % t for t in ticks])
         bar.ax.tick_params(labelsize=11)
+        bar.ax.minorticks_off()  # a tick at every 2..9 of seven decades crowds the bar
         bar.outline.set_visible(False)
-        fig.text(BAR[0], (BAR[1] + BAR[3] + 8) / h, field_label(field) + ("   (log scale)" if log_scale else ""),
+        fig.text(BAR[0], (BAR[1] + BAR[3] + 8) / h, field_label(field) + ("   (log scale)" if scale.log else ""),
                  fontsize=15, va="bottom")
         if not positive.all():
             notes.append("light grey: no deposit" if field in DEPOSIT_FIELDS else "light grey: zero")
