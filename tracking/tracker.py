@@ -16,6 +16,7 @@ from .forces import DRAG_MODELS
 from .integrate import SCHEMES
 from .locate import RECORD_WIDTH
 from .periodic import PeriodicPair, kernel_table, resolve_pairs
+from .seams import make_seams_continuous
 from .walls import Impacts, Rebounds, as_wall_model
 
 
@@ -72,6 +73,10 @@ class Tracker:
         self.patch_types = flow.resolve_patch_types(patch_types)
         self.periodic = resolve_pairs(flow, pairs_given, self.patch_types)
         self.ptab, leaving, self.periodic_notes = kernel_table(flow, self.periodic)
+        if self.periodic:  # one fluid velocity at each seam point, not one per side (tracking/seams.py)
+            rows = self.ptab[0::2]  # a -> b of each pair: Q row by row, then t
+            self.periodic_notes += make_seams_continuous(flow, [(p.a, p.b, r[:9].reshape(3, 3), r[9:])
+                                                                for p, r in zip(self.periodic, rows, strict=True)])
         if drag not in DRAG_MODELS and drag is not None:
             raise InputError(f"drag={drag!r}: choose one of {sorted(DRAG_MODELS)} or None")
         if scheme not in SCHEMES:

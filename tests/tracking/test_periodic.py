@@ -23,7 +23,9 @@ def test_translational_periodic_exact():
     types = {"-x": "inlet", "+x": "outlet", "-z": "symmetry", "+z": "symmetry"}
     tr = Tracker(flow, patch_types=types, periodic=[("-y", "+y")], drag="stokes", slip_correction=False,
                  max_time=5.0)
-    assert tr.periodic_notes == ["periodic '-y' -> '+y': translation by (0, 1, 0) m"]
+    assert tr.periodic_notes == ["periodic '-y' -> '+y': translation by (0, 1, 0) m",
+                                 "periodic '-y' <-> '+y': the fluid velocity at the 44 + 44 seam points made one "
+                                 "across the seam (the two sides agree)"]
     y0 = np.linspace(0.05, 0.95, 7)
     X = np.column_stack([np.full(7, 0.05), y0, np.full(7, 0.1)])
     res = tr.run(X, 10e-6, 2500.0, velocities=np.tile(U, (7, 1)))
@@ -73,8 +75,8 @@ def test_rotational_sector_matches_exact_solution(sector_flow):
     types = {"inner": "wall", "outer": "wall", "bottom": "symmetry", "top": "symmetry"}
     tr = Tracker(sector_flow, patch_types=types, periodic=[{"patches": ["side1", "side2"], "rotation_axis": [0, 0, 1]}],
                  slip_correction=False, drag="stokes", max_time=3.0)
-    assert tr.periodic_notes == ["periodic 'side1' -> 'side2': rotation by 90 deg about the axis (0, 0, 1) through "
-                                 "(0, 0, 0) m"]
+    assert tr.periodic_notes[0] == ("periodic 'side1' -> 'side2': rotation by 90 deg about the axis (0, 0, 1) "
+                                    "through (0, 0, 0) m")
     res = tr.run(X, d, rho)
     assert res.counts["active"] == n
     turns = np.floor(np.angle(zT) % (2 * np.pi) / (np.pi / 2))
@@ -130,10 +132,10 @@ def test_openfoam_cyclicAMI_case(pipe_flows):
     io = {"inlet": "inlet", "outlet": "outlet"}
     tr = Tracker(case, patch_types=io, slip_correction=False, max_time=30.0)
     note = "periodic 'side1' -> 'side2': rotation by -90 deg about the axis (1, 0, 0) through (0, 0, 0) m"
-    assert tr.periodic_notes == [note]
+    assert tr.periodic_notes[0] == note
     tv = Tracker(vtk, patch_types={**io, "walls": "wall"}, slip_correction=False, max_time=30.0,
                  periodic=[{"patches": ["side1", "side2"], "rotation_axis": [1, 0, 0]}])
-    assert tv.periodic_notes == [note]
+    assert tv.periodic_notes[0] == note
     rng = np.random.default_rng(0)
     n = 200
     r = 0.45 * np.sqrt(rng.uniform(0, 1, n))
@@ -148,3 +150,80 @@ def test_openfoam_cyclicAMI_case(pipe_flows):
         # the swirl (2 rad/s for the ~10 s of a pass) turns the tracers through many periods: the ends are spread
         # over the whole sector, not piled at one side
         assert np.ptp(angle[res.fate == 2]) > 60.0
+
+
+def _seam_points(flow, name):
+    from tracking.seams import patch_points
+
+    return patch_points(flow, flow.patch_index(name))
+
+
+@pytest.mark.parametrize("kind", ["translation", "rotation"])
+def test_seam_velocities_are_the_mean_of_both_sides(kind):
+    """A conformal seam whose two sides were given one-sided values (the exact field plus d on side a, minus the
+    image of d on side b): after the tracker's set-up both hold the exact field (their mean), the other points
+    are as read, and the push's records carry the new values."""
+    if kind == "translation":
+        m = meshgen.box((6, 5, 3), hi=(1.0, 1.0, 0.3), jitter=0.05, seed=2)
+        m.point_data["U"] = np.tile([1.0, 2.3, 0.0], (len(m.points), 1))
+        flow = FlowField.from_meshio(m, velocity="U", density=1.2, viscosity=1.8e-5)
+        a, b, Q = "-y", "+y", np.eye(3)
+        kw = {"patch_types": {"-x": "inlet", "+x": "outlet", "-z": "symmetry", "+z": "symmetry"},
+              "periodic": [("-y", "+y")]}
+    else:
+        flow = _rotating(meshgen.sector((6, 8, 1), r_in=1.0, r_out=5.0, height=0.2, angle_deg=90.0))
+        a, b, Q = "side1", "side2", np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+        kw = {"patch_types": {"inner": "wall", "outer": "wall", "bottom": "symmetry", "top": "symmetry"},
+              "periodic": [{"patches": ["side1", "side2"], "rotation_axis": [0, 0, 1]}]}
+    exact = flow.U.copy()
+    pa, pb = _seam_points(flow, a), _seam_points(flow, b)
+    d = np.array([0.3, -0.2, 0.1])
+    flow.U[pa] += d
+    flow.U[pb] -= d @ Q.T  # the image of d on b's side
+    tr = Tracker(flow, slip_correction=False, **kw)
+    assert "made one across the seam (largest change 0.374 m/s" in tr.periodic_notes[1]  # |d|
+    np.testing.assert_allclose(flow.U, exact, atol=1e-12)
+    tm = flow.mesh
+    np.testing.assert_allclose(flow.F[:, 12:24].reshape(-1, 4, 3), exact[tm.tets], atol=1e-12)
+    Tracker(flow, slip_correction=False, **kw)  # a second tracker on the same flow: nothing moves again
+    np.testing.assert_allclose(flow.U, exact, atol=1e-12)
+
+
+def test_cyclicAMI_seam_jump_shrinks():
+    """pipeCyclic's sides are meshed differently (400 and 250 faces): the fluid velocity at random points of side1's
+    triangles and the velocity on side2 at their images (rotated back) differ by 0.12 m/s on average as read from
+    the case folder (VTK's OpenFOAM reader averages the cells of one side), at 90 % of the points by more than
+    0.01 m/s. After the tracker's set-up the mean difference is under a fiftieth of that, and 98 % of the points
+    agree to 0.01 m/s (what is left: a few triangles where the seam meets the inlet or the outlet, split along
+    other diagonals on the two sides)."""
+    from tracking.flow import _interp
+    from tracking.seams import _image_tets
+
+    flow = FlowField.from_file(CASE, velocity="U", density=1.2, viscosity=1.8e-5)
+    rot = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])  # side1 -> side2: -90 deg about x
+    g = flow.grid
+    tm = flow.mesh
+    tris = tm.btri[flow.face_patch[tm.btri_face] == flow.patch_index("side1")]
+    w = np.random.default_rng(3).dirichlet(np.ones(3), len(tris))
+    X = np.einsum("ij,ijk->ik", w, tm.points[tris])  # a random point on each triangle of side1
+
+    def jump():
+        out = []
+        for Y, R in ((X.copy(), np.eye(3)), (X @ rot.T, rot)):
+            Y = np.ascontiguousarray(Y)
+            tets = _image_tets(Y, flow.F, g.origin, g.inv_h, g.dims, g.start, g.items, 1e-3)
+            assert (tets >= 0).all()
+            v = np.empty((len(Y), 3))
+            _interp(flow.F, tm.tets, flow.U, tets, Y, v)
+            out.append(v @ R)  # back in side1's frame
+        return np.linalg.norm(out[0] - out[1], axis=1)
+
+    before = jump()
+    Tracker(flow, patch_types={"inlet": "inlet", "outlet": "outlet"}, slip_correction=False)
+    after = jump()
+    assert before.mean() > 0.1 and (before > 0.01).mean() > 0.9
+    assert after.mean() < before.mean() / 50 and (after > 0.01).mean() < 0.02
+    # the axis is on both sides and its own image: the velocity there is along it (what a 90-degree turn keeps)
+    axis = np.flatnonzero(np.hypot(tm.points[:, 1], tm.points[:, 2]) < 1e-9)
+    assert len(axis) > 10
+    assert np.abs(flow.U[axis, 1:]).max() < 1e-4 * np.abs(flow.U[axis, 0]).max()

@@ -1,0 +1,105 @@
+"""One fluid velocity at each point of a periodic seam, not one per side: the two patches' point values, averaged.
+
+A point of a periodic patch and its image on the partner patch are one point of the flow, but a file holds a
+value for each, interpolated from the cells on its own side only: VTK's OpenFOAM reader averages the cells
+around a boundary point, which for a seam point are half of them (pipeCyclic: the radial velocity 0.4 m from the
+axis is +0.02 m/s in the sector, +0.10 m/s on side1 and -0.04 m/s on side2), and foamToVTK's export gives the
+seam's wall corners the coupled patch's value instead of the wall's.  A particle crossing the seam then meets a
+jump in the fluid velocity that the flow does not have, and the cells next to a seam draw their deposit from it.
+
+``make_seams_continuous`` replaces the value at each seam point x of patch a by the mean of its own and the
+partner side's value at its image (interpolated on b's faces at Q x + t, rotated back by Q^T), and likewise for
+the points of b, and repeats that until a pass changes no value by more than ``TOLERANCE`` of the mean speed (at
+most ``MAX_PASSES`` passes).  Where the two sides are meshed alike (a conformal seam: every point has a point as
+its image) one pass gives both sides the same value, the mean of the two one-sided estimates (the average of the
+cells on both sides, when the sides have as many cells).  Where they are not (cyclicAMI: pipeCyclic's side1
+refined, 400 faces against 250), the passes converge to values that each side's faces interpolate alike: the
+mean jump across the tutorial's seam falls from 0.12 to 0.0015 m/s (tests/tracking/test_periodic.py).  What is
+left is where the two sides split a face along different diagonals.  A point on the axis of a rotation is on
+both patches and its own image: its velocity converges to the axial one (the only one that the rotation leaves
+alone), by a factor cos(angle / 2) per pass.  Cell-centre values are exact cell values and stay as they are;
+cell data used as given (piecewise constant) has no point values and is left alone.  The flow is changed in
+place, once: every tracker on it then sees the same field.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from .flow import _interp
+from .locate import locate_into, write_record_velocities
+
+MAX_PASSES = 100   # of the averaging; a conformal seam agrees after one, pipeCyclic's after ~35
+TOLERANCE = 1e-5   # of the mean speed: a pass that changes no value by more has converged
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _image_tets(Y, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
+    """The tet at each point of Y (moved in place into its closure, as the push's periodic images are), or -1."""
+    out = np.empty(Y.shape[0], dtype=np.int64)
+    for p in range(Y.shape[0]):
+        out[p] = locate_into(Y[p], F, g_origin, g_inv_h, g_dims, g_start, g_items, tol)
+    return out
+
+
+def patch_points(flow, patch: int) -> np.ndarray:
+    """Vertex ids of the boundary faces of patch index ``patch``."""
+    tm = flow.mesh
+    tris = tm.btri[flow.face_patch[tm.btri_face] == patch]
+    return np.unique(tris)
+
+
+def _images(flow, points, Q, t):
+    """The images Q x + t of ``points`` (moved into their tets' closures) and their tets (-1: none)."""
+    g = flow.grid
+    Y = np.ascontiguousarray(flow.mesh.points[points] @ Q.T + t)
+    return Y, _image_tets(Y, flow.F, g.origin, g.inv_h, g.dims, g.start, g.items, 1e-3)
+
+
+def make_seams_continuous(flow, pairs, max_passes: int = MAX_PASSES) -> list[str]:
+    """Make the point velocities of each periodic pair's two patches agree with the other side's (see the module).
+    ``pairs``: (patch a, patch b, Q, t) with x_b = Q x_a + t.  Done once per flow: a second call (another tracker
+    on the same flow) changes nothing.  Returns a line per pair saying how much the values moved."""
+    done = getattr(flow, "seams_made_continuous", None)
+    if done is not None or flow.interp_mode != 0:
+        return list(done or [])
+    if not flow.U.flags.writeable:  # the values of a flow-cache entry, mapped read-only
+        flow.U = flow.U.copy()
+    U, tets_of = flow.U, flow.mesh.tets
+    sides = []  # (points, their images, the images' tets, the rotation back to the points' side) per side
+    for a, b, Q, t in pairs:
+        pa, pb = patch_points(flow, flow.patch_index(a)), patch_points(flow, flow.patch_index(b))
+        for points, Qs, ts, back in ((pa, Q, t, Q), (pb, Q.T, -Q.T @ t, Q.T)):
+            Y, tets = _images(flow, points, Qs, ts)
+            found = tets >= 0
+            sides.append((points[found], Y[found], tets[found], back, int((~found).sum())))
+    read = [U[side[0]].copy() for side in sides]
+    speed = float(np.mean(np.linalg.norm(U, axis=1)))
+    for _ in range(max_passes):  # each side's values: the mean of its own and the other side's, until they agree
+        new = []
+        for points, Y, tets, back, _missing in sides:
+            other = np.empty((len(points), 3))
+            _interp(flow.F, tets_of, U, tets, Y, other)
+            new.append(0.5 * (U[points] + other @ back))  # rows: v @ Q is Q^T v, the velocity turned back
+        change = max((float(np.abs(v - U[side[0]]).max()) for v, side in zip(new, sides, strict=True) if len(v)),
+                     default=0.0)
+        for v, side in zip(new, sides, strict=True):
+            U[side[0]] = v
+        if change <= TOLERANCE * max(speed, 1e-300):
+            break
+    write_record_velocities(flow.F, U, tets_of)  # the push reads the vertex velocities from the records
+    notes = []
+    for k, (a, b, _Q, _t) in enumerate(pairs):
+        two = sides[2 * k: 2 * k + 2]
+        moved = np.concatenate([np.linalg.norm(U[s[0]] - r, axis=1) for s, r in zip(two, read[2 * k: 2 * k + 2],
+                                                                                    strict=True)])
+        largest = float(moved.max()) if len(moved) else 0.0
+        change = ("the two sides agree" if largest <= TOLERANCE * max(speed, 1e-300) else
+                  f"largest change {largest:.3g} m/s, mean {np.mean(moved):.3g} m/s; mean speed {speed:.3g} m/s")
+        missing = two[0][4] + two[1][4]
+        notes.append(f"periodic {a!r} <-> {b!r}: the fluid velocity at the {len(two[0][0])} + {len(two[1][0])} "
+                     f"seam points made one across the seam ({change})"
+                     + (f"; {missing} points without an image left as read" if missing else ""))
+    flow.seams_made_continuous = notes
+    return notes
