@@ -48,6 +48,9 @@ def _closest_distance(p, a, b, c):
     return np.linalg.norm(p - q, axis=1)
 
 
+BRUTE_FORCE_PAIRS = 2 * 10**7  # points x wall triangles (per 2 000 points) below which no KD-tree is built
+
+
 class WallDistance:
     """Distance from points to the wall faces of a flow (its boundary triangles on wall patches), for points
     near the walls: :meth:`nearest` is exact within ``reach`` and +inf beyond."""
@@ -59,18 +62,33 @@ class WallDistance:
         self.tri = tm.points[tm.btri[sel]]  # (m, 3, 3)
         self.patch = flow.face_patch[tm.btri_face[sel]]
         self.names = flow.patch_names
-        self.tree = None  # built (and scipy imported) when a point comes near the walls' bounding box
+        self.tree = None  # built (and scipy imported) when many points come near many wall triangles
         if len(sel):
             self.lo, self.hi = self.tri.min(axis=(0, 1)), self.tri.max(axis=(0, 1))
+            self.centre = self.tri.mean(axis=1)
+            self.rmax = float(np.linalg.norm(self.tri - self.centre[:, None], axis=2).max())
 
-    def _tree(self):
+    def _candidates(self, X, radius):
+        """(point, triangle) index pairs whose centres are within ``radius`` (one per point) of each other: all
+        distances at once for up to BRUTE_FORCE_PAIRS pairs (importing scipy.spatial for a KD-tree costs 0.4 s,
+        a tenth of a small run), else the KD-tree."""
+        if len(X) * len(self.centre) <= BRUTE_FORCE_PAIRS:
+            rows, tris = [], []
+            block = max(1, 10**6 // len(self.centre))  # ~24 MB of differences at a time
+            for s in range(0, len(X), block):
+                d2 = ((X[s:s + block, None, :] - self.centre[None, :, :]) ** 2).sum(axis=2)
+                r, t = np.nonzero(d2 <= (radius[s:s + block] ** 2)[:, None])
+                rows.append(r + s)
+                tris.append(t)
+            return np.concatenate(rows), np.concatenate(tris)
         if self.tree is None:
             from scipy.spatial import cKDTree
 
-            centre = self.tri.mean(axis=1)
-            self.rmax = float(np.linalg.norm(self.tri - centre[:, None], axis=2).max())
-            self.tree = cKDTree(centre)
-        return self.tree
+            self.tree = cKDTree(self.centre)
+        lists = self.tree.query_ball_point(X, radius)
+        counts = np.fromiter((len(x) for x in lists), np.int64, len(lists))
+        tri = np.concatenate([np.asarray(x, np.int64) for x in lists if x]) if counts.sum() else np.zeros(0, np.int64)
+        return np.repeat(np.arange(len(lists)), counts), tri
 
     def nearest(self, X, reach):
         """(distance, wall patch index) of each point's nearest wall triangle among those that may lie within
@@ -85,12 +103,10 @@ class WallDistance:
         near = np.flatnonzero(np.all((X >= self.lo - reach[:, None]) & (X <= self.hi + reach[:, None]), axis=1))
         for s in range(0, len(near), 2000):
             part = near[s:s + 2000]
-            lists = self._tree().query_ball_point(X[part], reach[part] + self.rmax)
-            counts = np.fromiter((len(x) for x in lists), np.int64, len(lists))
-            if counts.sum() == 0:
+            row, tri = self._candidates(X[part], reach[part] + self.rmax)
+            if len(tri) == 0:
                 continue
-            point = part[np.repeat(np.arange(len(lists)), counts)]
-            tri = np.concatenate([np.asarray(x, np.int64) for x in lists if x])
+            point = part[row]
             d = _closest_distance(X[point], self.tri[tri, 0], self.tri[tri, 1], self.tri[tri, 2])
             order = np.lexsort((d, point))
             first = order[np.r_[True, point[order][1:] != point[order][:-1]]]

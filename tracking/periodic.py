@@ -189,14 +189,32 @@ def _xyz(v):
     return "(" + ", ".join(f"{float(x):.6g}" for x in v) + ")"
 
 
+BRUTE_FORCE_PAIRS = 2 * 10**7  # below this many point pairs, nearest neighbours without scipy.spatial
+
+
+def _nearest(points, targets):
+    """(distance, index) of the nearest of ``targets`` to each of ``points``.  Seams of up to a few thousand faces
+    (BRUTE_FORCE_PAIRS) by chunks of all distances, ~0.1 s at most: importing scipy.spatial for a KD-tree costs
+    0.4 s, a tenth of a small periodic run."""
+    if len(points) * len(targets) > BRUTE_FORCE_PAIRS:
+        from scipy.spatial import cKDTree
+
+        return cKDTree(targets).query(points)
+    dist, index = np.empty(len(points)), np.empty(len(points), np.int64)
+    chunk = max(1, BRUTE_FORCE_PAIRS // (20 * max(len(targets), 1)))
+    for start in range(0, len(points), chunk):
+        d2 = ((points[start:start + chunk, None, :] - targets[None, :, :]) ** 2).sum(axis=2)
+        index[start:start + chunk] = np.argmin(d2, axis=1)
+        dist[start:start + chunk] = np.sqrt(d2[np.arange(len(d2)), index[start:start + chunk]])
+    return dist, index
+
+
 def _check(a, b, Q, t, ca, na, aa, cb, nb, ab, text, source):
     """a's faces mapped by (Q, t) lie on b, and a's fluid side maps outside b (normals into the fluid opposite).
     "On b": the mapped centre within 0.75 of the larger of its face's and the nearest b face's size from that
     face's centre (the two sides may be meshed differently, as OpenFOAM's cyclicAMI allows)."""
-    from scipy.spatial import cKDTree
-
     mapped = ca @ Q.T + t
-    dist, j = cKDTree(cb).query(mapped)
+    dist, j = _nearest(mapped, cb)
     size = np.sqrt(np.maximum(ab[j], aa))
     far = dist > 0.75 * size + 1e-9 * np.sqrt(ab.sum())
     how = f"the {text} (from {source})"

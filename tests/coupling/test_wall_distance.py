@@ -1,13 +1,18 @@
 """coupling.injection.WallDistance: exact distance to the nearest wall triangle within reach, +inf beyond; the
-k-d tree (and scipy) only when a point comes within reach of the walls' bounding box."""
+candidates by all distances (few points and triangles) or by a k-d tree (and scipy) only when many points come
+within reach of the walls' bounding box."""
 
 import numpy as np
+import pytest
 
+import coupling.injection
 from coupling.injection import WallDistance, _closest_distance
 from tracking import FlowField, meshgen
 
 
-def test_nearest_wall_is_brute_force_within_reach():
+@pytest.mark.parametrize("pairs", [coupling.injection.BRUTE_FORCE_PAIRS, 0])  # all distances, the k-d tree
+def test_nearest_wall_is_brute_force_within_reach(pairs, monkeypatch):
+    monkeypatch.setattr(coupling.injection, "BRUTE_FORCE_PAIRS", pairs)
     m = meshgen.box((4, 3, 2), lo=(0, 0, 0), hi=(1.0, 0.6, 0.4), jitter=0.05, seed=5)
     m.point_data["U"] = np.tile([1.0, 0.0, 0.0], (len(m.points), 1))
     flow = FlowField.from_meshio(m)
@@ -24,6 +29,7 @@ def test_nearest_wall_is_brute_force_within_reach():
     assert np.allclose(dist[inside], brute[inside], rtol=1e-12, atol=0)
     assert np.all(patch[inside] == flow.patch_names.index("-y"))
     assert np.all(dist[~inside] >= reach[~inside])  # beyond reach: never closer than reach (+inf or exact)
+    assert (walls.tree is not None) == (pairs == 0)  # the k-d tree only when the pairs are too many
     far = WallDistance(flow, ["-y"])
     d_far, p_far = far.nearest(X[:, :] + np.array([0.0, 5.0, 0.0]), 0.1)  # all far above the wall
     assert np.all(np.isinf(d_far)) and np.all(p_far == -1) and far.tree is None  # no tree was built

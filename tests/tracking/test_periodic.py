@@ -227,3 +227,19 @@ def test_cyclicAMI_seam_jump_shrinks():
     axis = np.flatnonzero(np.hypot(tm.points[:, 1], tm.points[:, 2]) < 1e-9)
     assert len(axis) > 10
     assert np.abs(flow.U[axis, 1:]).max() < 1e-4 * np.abs(flow.U[axis, 0]).max()
+
+
+def test_nearest_faces_without_and_with_a_kd_tree(monkeypatch):
+    """periodic._nearest: the chunked brute force (small seams, no scipy.spatial import) and the KD-tree (large
+    seams) find the same nearest points and distances as scipy's cKDTree."""
+    from scipy.spatial import cKDTree
+
+    import tracking.periodic as periodic
+
+    rng = np.random.default_rng(0)
+    a, b = rng.normal(size=(700, 3)), rng.normal(size=(900, 3))
+    dist, index = cKDTree(b).query(a)
+    for limit in (periodic.BRUTE_FORCE_PAIRS, 700 * 900, 10):  # brute force (chunks of 1 111, 35 rows), KD-tree
+        monkeypatch.setattr(periodic, "BRUTE_FORCE_PAIRS", limit)
+        d, i = periodic._nearest(a, b)
+        assert np.array_equal(i, index) and np.allclose(d, dist, rtol=0, atol=1e-12)
