@@ -17,9 +17,12 @@ refined, 400 faces against 250), the passes converge to values that each side's 
 mean jump across the tutorial's seam falls from 0.12 to 0.0015 m/s (tests/tracking/test_periodic.py).  What is
 left is where the two sides split a face along different diagonals.  A point on the axis of a rotation is on
 both patches and its own image: its velocity converges to the axial one (the only one that the rotation leaves
-alone), by a factor cos(angle / 2) per pass.  Cell-centre values are exact cell values and stay as they are;
-cell data used as given (piecewise constant) has no point values and is left alone.  The flow is changed in
-place, once: every tracker on it then sees the same field.
+alone), by a factor cos(angle / 2) per pass.  Where a seam meets a still wall (one whose own points, those on no
+other patch, are all at rest in the file) its points on the wall are set to the wall's velocity, 0, and kept
+there: foamToVTK gives a wall's edge points the neighbouring patch's value (pipeCyclic's seam corners up to
+0.8 m/s), which left the column of wall faces beside side1 without deposit.  Cell-centre values are exact cell
+values and stay as they are; cell data used as given (piecewise constant) has no point values and is left alone.
+The flow is changed in place, once: every tracker on it then sees the same field.
 """
 
 from __future__ import annotations
@@ -57,25 +60,49 @@ def _images(flow, points, Q, t):
     return Y, _image_tets(Y, flow.F, g.origin, g.inv_h, g.dims, g.start, g.items, 1e-3)
 
 
-def make_seams_continuous(flow, pairs, max_passes: int = MAX_PASSES) -> list[str]:
+def _still_wall_corners(flow, walls, seam, speed):
+    """Seam points on a wall whose own points (those on no other patch) all have zero velocity (a still no-slip
+    wall, as the file gives it): those points, and the largest speed the file gave them.  A wall's edge points
+    shared with another patch are left out of the test: foamToVTK gives them the other patch's value (pipeCyclic's
+    wall corners at the inlet: 0.78 m/s)."""
+    U, corners, largest = flow.U, [], 0.0
+    for w in walls:
+        points = patch_points(flow, w)
+        on = np.intersect1d(points, seam)
+        others = [patch_points(flow, q) for q in range(len(flow.patch_names)) if q != w]
+        off = np.setdiff1d(points, np.concatenate(others)) if others else points
+        if len(on) and len(off) and np.abs(U[off]).max() <= TOLERANCE * max(speed, 1e-300):
+            corners.append(on)
+            largest = max(largest, float(np.linalg.norm(U[on], axis=1).max()))
+    return (np.unique(np.concatenate(corners)) if corners else np.zeros(0, np.int64)), largest
+
+
+def make_seams_continuous(flow, pairs, walls=(), max_passes: int = MAX_PASSES) -> list[str]:
     """Make the point velocities of each periodic pair's two patches agree with the other side's (see the module).
-    ``pairs``: (patch a, patch b, Q, t) with x_b = Q x_a + t.  Done once per flow: a second call (another tracker
-    on the same flow) changes nothing.  Returns a line per pair saying how much the values moved."""
+    ``pairs``: (patch a, patch b, Q, t) with x_b = Q x_a + t; ``walls``: the wall patches' indices.  Done once per
+    flow: a second call (another tracker on the same flow) changes nothing.  Returns a line per pair saying how much
+    the values moved."""
     done = getattr(flow, "seams_made_continuous", None)
     if done is not None or flow.interp_mode != 0:
         return list(done or [])
     if not flow.U.flags.writeable:  # the values of a flow-cache entry, mapped read-only
         flow.U = flow.U.copy()
     U, tets_of = flow.U, flow.mesh.tets
+    speed = float(np.mean(np.linalg.norm(U, axis=1)))
+    ends = [(patch_points(flow, flow.patch_index(a)), patch_points(flow, flow.patch_index(b))) for a, b, _, _ in pairs]
+    seam = np.unique(np.concatenate([np.concatenate(e) for e in ends])) if ends else np.zeros(0, np.int64)
+    # where a seam meets a still wall the velocity is the wall's, 0 (foamToVTK gives these points the coupled
+    # patch's value: pipeCyclic's up to 0.37 m/s); they stay 0 and the seam's other points are averaged with them
+    corners, corner_speed = _still_wall_corners(flow, walls, seam, speed)
+    U[corners] = 0.0
     sides = []  # (points, their images, the images' tets, the rotation back to the points' side) per side
-    for a, b, Q, t in pairs:
-        pa, pb = patch_points(flow, flow.patch_index(a)), patch_points(flow, flow.patch_index(b))
+    for (pa, pb), (_a, _b, Q, t) in zip(ends, pairs, strict=True):
         for points, Qs, ts, back in ((pa, Q, t, Q), (pb, Q.T, -Q.T @ t, Q.T)):
+            points = np.setdiff1d(points, corners)
             Y, tets = _images(flow, points, Qs, ts)
             found = tets >= 0
             sides.append((points[found], Y[found], tets[found], back, int((~found).sum())))
     read = [U[side[0]].copy() for side in sides]
-    speed = float(np.mean(np.linalg.norm(U, axis=1)))
     for _ in range(max_passes):  # each side's values: the mean of its own and the other side's, until they agree
         new = []
         for points, Y, tets, back, _missing in sides:
@@ -98,8 +125,12 @@ def make_seams_continuous(flow, pairs, max_passes: int = MAX_PASSES) -> list[str
         change = ("the two sides agree" if largest <= TOLERANCE * max(speed, 1e-300) else
                   f"largest change {largest:.3g} m/s, mean {np.mean(moved):.3g} m/s; mean speed {speed:.3g} m/s")
         missing = two[0][4] + two[1][4]
+        on_wall = np.intersect1d(corners, np.concatenate(ends[k]))
         notes.append(f"periodic {a!r} <-> {b!r}: the fluid velocity at the {len(two[0][0])} + {len(two[1][0])} "
                      f"seam points made one across the seam ({change})"
-                     + (f"; {missing} points without an image left as read" if missing else ""))
+                     + (f"; {missing} points without an image left as read" if missing else "")
+                     + (f"; {len(on_wall)} points on a still wall set to 0" + (
+                         f" (the file gave up to {corner_speed:.3g} m/s)" if corner_speed > 0 else "")
+                        if len(on_wall) else ""))
     flow.seams_made_continuous = notes
     return notes

@@ -75,8 +75,10 @@ class Tracker:
         self.ptab, leaving, self.periodic_notes = kernel_table(flow, self.periodic)
         if self.periodic:  # one fluid velocity at each seam point, not one per side (tracking/seams.py)
             rows = self.ptab[0::2]  # a -> b of each pair: Q row by row, then t
+            walls = [flow.patch_index(n) for n, kind in self.patch_types.items() if kind == "wall"]
             self.periodic_notes += make_seams_continuous(flow, [(p.a, p.b, r[:9].reshape(3, 3), r[9:])
-                                                                for p, r in zip(self.periodic, rows, strict=True)])
+                                                                for p, r in zip(self.periodic, rows, strict=True)],
+                                                         walls)
         if drag not in DRAG_MODELS and drag is not None:
             raise InputError(f"drag={drag!r}: choose one of {sorted(DRAG_MODELS)} or None")
         if scheme not in SCHEMES:

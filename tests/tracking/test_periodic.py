@@ -243,3 +243,31 @@ def test_nearest_faces_without_and_with_a_kd_tree(monkeypatch):
         monkeypatch.setattr(periodic, "BRUTE_FORCE_PAIRS", limit)
         d, i = periodic._nearest(a, b)
         assert np.array_equal(i, index) and np.allclose(d, dist, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("still", [True, False])
+def test_seam_points_on_a_still_wall_take_its_velocity(still):
+    """Where a seam meets a wall whose own points (on no other patch) are all at rest, the seam's points on it get
+    the wall's velocity, 0 (foamToVTK gives them the coupled patch's value); a moving wall (here solid-body
+    rotation, the walls at r = 1 and 5 moving with it) is left to the averaging."""
+    m = meshgen.sector((6, 8, 2), r_in=1.0, r_out=5.0, height=0.2, angle_deg=90.0)
+    r = np.hypot(m.points[:, 0], m.points[:, 1])
+    if still:
+        m.point_data["U"] = np.column_stack([0 * r, 0 * r, (r - 1.0) * (5.0 - r)])  # axial, 0 at both walls
+    else:
+        m.point_data["U"] = np.column_stack([-m.points[:, 1], m.points[:, 0], 0 * r])
+    flow = FlowField.from_meshio(m, velocity="U", density=1.2, viscosity=1.8e-5)
+    exact = flow.U.copy()
+    seam = np.union1d(_seam_points(flow, "side1"), _seam_points(flow, "side2"))
+    corners = seam[np.isclose(r[seam], 1.0) | np.isclose(r[seam], 5.0)]
+    flow.U[corners] += np.array([0.0, 0.0, 0.7])  # the exporter's junk, the same on both sides
+    types = {"inner": "wall", "outer": "wall", "bottom": "symmetry", "top": "symmetry"}
+    tr = Tracker(flow, patch_types=types, slip_correction=False,
+                 periodic=[{"patches": ["side1", "side2"], "rotation_axis": [0, 0, 1]}])
+    if still:
+        assert tr.periodic_notes[1].endswith(f"{len(corners)} points on a still wall set to 0 (the file gave up to "
+                                             "0.7 m/s)")
+        np.testing.assert_allclose(flow.U, exact, atol=1e-12)
+    else:
+        assert "still wall" not in tr.periodic_notes[1]
+        np.testing.assert_allclose(flow.U[corners], exact[corners] + [0.0, 0.0, 0.7], atol=1e-12)
