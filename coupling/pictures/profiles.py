@@ -327,6 +327,36 @@ def write_profile_csv(profiles: list[Profile], path) -> Path:
     return path
 
 
+STUCK_PER_BIN = 8              # the bold curve of a profile: bins holding this many stuck particles on average
+MIN_BINS, MAX_BINS = 8, 40
+
+
+def binned_profile(p: Profile, names, factor: float = 1.0):
+    """(edges, {name: per-area value per bin}) of a profile cut into even bins of its coordinate (angle in deg,
+    else length / ``factor``), as many as give ~STUCK_PER_BIN stuck particles per bin (MIN_BINS to MAX_BINS);
+    (None, {}) when that is over half its rows (a coarse wall is drawn row by row).  Each bin's value is the
+    area-weighted mean of its rows (sum of mass or rate times area over the bin's area), NaN where a bin has no
+    face.  One face per row is noise where a few particles stick on a fine mesh; the bins are the curve to read."""
+    x = p.angle if p.kind == "angle" else p.s / factor
+    stuck = float(np.sum(p.columns.get("stuck", 0.0)))
+    count = int(min(max(MIN_BINS, round(stuck / STUCK_PER_BIN)), MAX_BINS))
+    if count > len(x) / 2:  # a coarse wall: its rows are the bins (even bins across them would alias)
+        return None, {}
+    lo, hi = (-180.0, 180.0) if p.kind == "angle" else (float(min(x.min(), 0.0)) if p.kind != "signed_arc_length"
+                                                        else float(x.min()), float(x.max()))
+    if p.kind in ("arc_length", "axial_distance"):
+        hi = max(hi, p.length / factor)
+    edges = np.linspace(lo, hi, count + 1) if hi > lo else np.array([lo, lo + 1.0])
+    which = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, len(edges) - 2)
+    area = np.bincount(which, weights=p.columns["area"], minlength=len(edges) - 1)
+    out = {}
+    for name in names:
+        if name in p.columns:
+            total = np.bincount(which, weights=p.columns[name] * p.columns["area"], minlength=len(edges) - 1)
+            out[name] = np.where(area > 0, total / np.maximum(area, 1e-300), np.nan)
+    return edges, out
+
+
 def plot_profiles(dep, path, field: str | None = None, csv_path=None) -> list[Profile]:
     """Deposit per area along each wall line (solid) and impacts per area (dashed, right axis); PNG at
     ``path`` and the data as ``deposition_profile.csv`` beside it (or at ``csv_path``).
@@ -360,18 +390,32 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None) -> list[Pr
         these = [q for q in profiles if q.kind == kind]
         left = decade_scale(np.concatenate([q.columns.get(field, np.zeros(1)) for q in these]))
         right = decade_scale(np.concatenate([q.columns.get(second, np.zeros(1)) for q in these]))
+        binned_walls = []  # (bins, stuck per bin) of each binned wall
         for i, p in enumerate(these):
             x = p.angle if kind == "angle" else p.s / factor
             colour = colours[i % len(colours)]
             label = f"{p.patch} (chain {p.chain})" if p.patch in several else p.patch
-            ax.plot(x, p.columns.get(field, np.zeros_like(x)) / 10.0**left, color=colour, lw=1.8)
-            if second in p.columns:  # one wall: impacts in grey; several: each in its wall's colour, dashed
-                twin.plot(x, p.columns[second] / 10.0**right, color="0.55" if len(these) == 1 else colour, lw=1.0,
-                          ls="--")
+            edges, binned = binned_profile(p, [field, second], factor)
+            grey = "0.55" if len(these) == 1 else colour  # one wall: impacts in grey; several: in its colour
+            if edges is not None:  # per face, faint; its bins bold
+                ax.plot(x, p.columns.get(field, np.zeros_like(x)) / 10.0**left, color=colour, lw=0.8, alpha=0.35)
+                ax.stairs(binned[field] / 10.0**left, edges, color=colour, lw=2.0, baseline=None)
+                if second in binned:
+                    twin.stairs(binned[second] / 10.0**right, edges, color=grey, lw=1.0, ls="--", baseline=None)
+                binned_walls.append((len(edges) - 1, float(np.sum(p.columns.get("stuck", 0.0))) / (len(edges) - 1)))
+            else:
+                ax.plot(x, p.columns.get(field, np.zeros_like(x)) / 10.0**left, color=colour, lw=1.8)
+                if second in p.columns:
+                    twin.plot(x, p.columns[second] / 10.0**right, color=grey, lw=1.0, ls="--")
             handles.append(Line2D([], [], color=colour, lw=1.8, label=label))
         handles += [Line2D([], [], color="k", lw=1.8, label=field.replace("_", " ") + " (left)"),
                     Line2D([], [], color="0.55" if len(these) == 1 else "k", lw=1.0, ls="--",
                            label=second.replace("_", " ") + " (right)")]
+        if binned_walls:
+            handles.append(Line2D([], [], color="k", lw=0.8, alpha=0.35, label="per wall face"))
+            handles.append(Line2D([], [], color="k", lw=2.0, label=(
+                f"in {', '.join(str(b) for b, _ in binned_walls)} even bins "
+                f"({', '.join(f'{n:.2g}' for _, n in binned_walls)} stuck particles per bin)")))
         ax.set_xlabel(_x_label(kind, unit))
         ax.set_ylabel(scaled_label(field_label(field), left))
         twin.set_ylabel(scaled_label(field_label(second), right))

@@ -253,6 +253,28 @@ def test_plot_profiles_png_and_csv(tmp_path):
     assert {"patch", "chain", "s_m", "angle_deg", "area_m2", "stuck_mass_kg", "impacts"} <= set(rows[0])
 
 
+def test_binned_profile_is_the_area_weighted_mean_of_its_faces():
+    """The bold curve of a profile: even bins of the arc length, as many as give ~8 stuck particles each (8 to
+    40), each the area-weighted mean of its faces (here the channel's faces of uneven length, so the mean of the
+    faces' values is not it); a wall with fewer than twice as many faces as bins is drawn face by face."""
+    from coupling.pictures.profiles import STUCK_PER_BIN, binned_profile
+
+    dep = channel(n=400)
+    p = wall_profiles(dep)[0]
+    edges, binned = binned_profile(p, ["stuck_mass_per_area", "impacts_per_area"])
+    stuck = p.columns["stuck"].sum()
+    assert len(edges) - 1 == int(min(max(8, round(stuck / STUCK_PER_BIN)), 40))
+    assert edges[0] == 0.0 and np.isclose(edges[-1], 0.1)
+    which = np.clip(np.searchsorted(edges, p.s, side="right") - 1, 0, len(edges) - 2)
+    for b in range(len(edges) - 1):
+        rows = which == b
+        area = p.columns["area"][rows]
+        assert np.isclose(binned["stuck_mass_per_area"][b], p.columns["stuck_mass"][rows].sum() / area.sum())
+        assert np.isclose(binned["impacts_per_area"][b], p.columns["impacts"][rows].sum() / area.sum())
+    coarse = wall_profiles(channel(n=30))[0]  # 29 faces: 8 bins would be more than half of them
+    assert binned_profile(coarse, ["stuck_mass_per_area"]) == (None, {})
+
+
 # ---- capture efficiency -----------------------------------------------------------------------------------
 
 def test_wilson_interval_hand_values():
