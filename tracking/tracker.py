@@ -73,12 +73,6 @@ class Tracker:
         self.patch_types = flow.resolve_patch_types(patch_types)
         self.periodic = resolve_pairs(flow, pairs_given, self.patch_types)
         self.ptab, leaving, self.periodic_notes = kernel_table(flow, self.periodic)
-        if self.periodic:  # one fluid velocity at each seam point, not one per side (tracking/seams.py)
-            rows = self.ptab[0::2]  # a -> b of each pair: Q row by row, then t
-            walls = [flow.patch_index(n) for n, kind in self.patch_types.items() if kind == "wall"]
-            self.periodic_notes += make_seams_continuous(flow, [(p.a, p.b, r[:9].reshape(3, 3), r[9:])
-                                                                for p, r in zip(self.periodic, rows, strict=True)],
-                                                         walls)
         if drag not in DRAG_MODELS and drag is not None:
             raise InputError(f"drag={drag!r}: choose one of {sorted(DRAG_MODELS)} or None")
         if scheme not in SCHEMES:
@@ -204,6 +198,13 @@ class Tracker:
                 raise InputError("brownian needs drag (the Brownian force is balanced by it): give drag='stokes' or "
                                  "'schiller_naumann'")
             ip[K.IP_BROWN] = 1
+        if self.periodic:  # one fluid velocity at each seam point, not one per side (tracking/seams.py); last,
+            # once every argument has been checked: it changes the flow
+            rows = self.ptab[0::2]  # a -> b of each pair: Q row by row, then t
+            walls = [flow.patch_index(n) for n, kind in self.patch_types.items() if kind == "wall"]
+            self.periodic_notes += make_seams_continuous(flow, [(p.a, p.b, r[:9].reshape(3, 3), r[9:])
+                                                                for p, r in zip(self.periodic, rows, strict=True)],
+                                                         walls)
 
     def _thermophoresis(self, temperature, kp):
         """Switch the Talbot et al. (1980) force on: the push takes grad T in each tet and k_p from fp."""
