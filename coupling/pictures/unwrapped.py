@@ -78,13 +78,22 @@ def duct_of_revolution(dep, flow=None) -> SimpleNamespace | None:
     return best
 
 
+def axial_coordinate(duct) -> int:
+    """The coordinate axis (0, 1, 2) that the duct's axis is, or -1 for an oblique axis."""
+    k = int(np.argmax(np.abs(duct.axis)))
+    return k if abs(duct.axis[k]) > 1.0 - 1e-9 else -1
+
+
 def unrolled_polygons(dep, duct) -> tuple[list[np.ndarray], np.ndarray, tuple[float, float], bool]:
-    """Each face as a polygon in (distance along the axis [m], angle [deg]), its face index, the angle range
-    shown, and whether the wall is a full turn.  A face's vertex angles are taken about its centre's angle, so
-    no polygon jumps across the cut; in a full turn the faces across -180°/180° appear twice."""
+    """Each face as a polygon in (axial position [m], angle [deg]), its face index, the angle range shown, and
+    whether the wall is a full turn.  The axial position is the vertex's own coordinate when the axis is a
+    coordinate axis (x for a pipe along x, whichever way the flow runs), else the distance along the axis from
+    the wall's upstream end.  A face's vertex angles are taken about its centre's angle, so no polygon jumps
+    across the cut; in a full turn the faces across -180°/180° appear twice."""
     offsets, conn = polygons(dep)
     points = np.asarray(dep.points, float) - duct.centre
-    along = points @ duct.axis
+    k = axial_coordinate(duct)
+    along = np.asarray(dep.points, float)[:, k] if k >= 0 else points @ duct.axis - (points @ duct.axis).min()
     angle = np.degrees(np.arctan2(points @ duct.e2, points @ duct.e1))
     centres = face_geometry(dep)[0] - duct.centre
     middle = np.degrees(np.arctan2(centres @ duct.e2, centres @ duct.e1))
@@ -144,11 +153,9 @@ def draw_unwrapped(dep, path, field: str = "stuck_mass_per_area", log: bool | No
     polys, faces, shown, full = unrolled_polygons(dep, duct)
     size_m = float(max(np.ptp(np.concatenate([p[:, 0] for p in polys])), duct.radius.max()))
     unit, factor = length_unit(size_m)
-    # the axis' own coordinate when it is a coordinate axis (the centre is then off it): x, not 'along the axis'
-    k = int(np.argmax(np.abs(duct.axis)))
-    coordinate = abs(duct.axis[k]) > 1.0 - 1e-9
-    offset = duct.centre[k] * duct.axis[k] if coordinate else 0.0
-    polys = [np.column_stack([(p[:, 0] + offset) / factor, p[:, 1]]) for p in polys]
+    k = axial_coordinate(duct)
+    coordinate = k >= 0
+    polys = [np.column_stack([p[:, 0] / factor, p[:, 1]]) for p in polys]
     positive = np.isfinite(values) & (values > 0)
     colours, scale = S.face_colours(values, positive, log)
 

@@ -106,6 +106,20 @@ def test_faces_land_at_their_axial_position_and_angle():
         assert np.ptp(p[:, 1]) == pytest.approx(10.0)  # no polygon jumps across the cut
 
 
+def test_axial_position_is_the_coordinate_or_the_distance_from_the_upstream_end():
+    """Along a coordinate axis the polygons carry the vertices' own coordinate whichever way the flow runs (a
+    pipe from x = 0.1 to 0.5 with the flow toward -x: x from 0.1 to 0.5, drawn falling to the right); along an
+    oblique axis, the distance along it from the wall's upstream end (0 to the length)."""
+    for flow in ((1.0, 0.0, 0.0), (-1.0, 0.0, 0.0)):
+        dep = pipe(n_x=5, length=0.4, centre=(0.1, 0.0, 0.0), flow=flow)
+        polys, _, _, _ = unrolled_polygons(dep, duct_of_revolution(dep, np.array(flow)))
+        assert np.allclose(np.unique(np.round(np.concatenate(polys)[:, 0], 9)), np.linspace(0.1, 0.5, 5))
+    a = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])
+    dep = pipe(n_x=5, length=0.4, axis=a, centre=(0.2, -0.1, 0.05), flow=-a)
+    polys, _, _, _ = unrolled_polygons(dep, duct_of_revolution(dep, -a))
+    assert np.allclose(np.unique(np.round(np.concatenate(polys)[:, 0], 9)), np.linspace(0.0, 0.4, 5))
+
+
 def test_sector_across_the_cut_is_kept_whole():
     """A sector from 150 to 240 degrees (across 180) is one range, not two pieces at the ends of -180..180."""
     dep = pipe(from_deg=150, to_deg=240, n_theta=10)
