@@ -65,12 +65,17 @@ def _still_wall_corners(flow, walls, seam, speed):
     wall, as the file gives it): those points, and the largest speed the file gave them.  A wall's edge points
     shared with another patch are left out of the test: foamToVTK gives them the other patch's value (pipeCyclic's
     wall corners at the inlet: 0.78 m/s)."""
-    U, corners, largest = flow.U, [], 0.0
+    tm, U = flow.mesh, flow.U
+    # each boundary point's patches, once: (point, patch) pairs of the boundary triangles' corners
+    n_patch = len(flow.patch_names) + 1
+    keys = np.unique(tm.btri.ravel().astype(np.int64) * n_patch + np.repeat(flow.face_patch[tm.btri_face], 3))
+    pairs = np.column_stack([keys // n_patch, keys % n_patch])
+    patches_at = np.bincount(pairs[:, 0], minlength=len(tm.points))
+    corners, largest = [], 0.0
     for w in walls:
-        points = patch_points(flow, w)
+        points = pairs[pairs[:, 1] == w, 0]
         on = np.intersect1d(points, seam)
-        others = [patch_points(flow, q) for q in range(len(flow.patch_names)) if q != w]
-        off = np.setdiff1d(points, np.concatenate(others)) if others else points
+        off = points[patches_at[points] == 1]
         if len(on) and len(off) and np.abs(U[off]).max() <= TOLERANCE * max(speed, 1e-300):
             corners.append(on)
             largest = max(largest, float(np.linalg.norm(U[on], axis=1).max()))
