@@ -30,7 +30,7 @@ from .mesh import (
 PATCH_KINDS = ("wall", "inlet", "outlet", "symmetry", "periodic")
 UNCOVERED = "unnamed"  # the patch of the boundary faces that no patch of the file or patch files covers
 OPENFOAM_TYPES = {"wall": "wall", "symmetryPlane": "symmetry", "symmetry": "symmetry", "empty": "symmetry",
-                  "wedge": "symmetry", "patch": None, "cyclic": "periodic", "cyclicAMI": "periodic"}
+                  "wedge": "periodic", "patch": None, "cyclic": "periodic", "cyclicAMI": "periodic"}
 
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)
@@ -480,7 +480,7 @@ class FlowField:
 
     def resolve_patch_types(self, patch_types=None):
         """Type of every patch: the user's choice, else the file's (OpenFOAM wall -> wall; symmetryPlane,
-        symmetry, empty, wedge -> symmetry; cyclic, cyclicAMI -> periodic, paired by tracking/periodic.py). A
+        symmetry, empty -> symmetry; cyclic, cyclicAMI, wedge -> periodic, paired by tracking/periodic.py). A
         patch with neither is a PatchError naming it, never a silent wall: an OpenFOAM inlet or outlet has type
         'patch', which says neither (nor does a Gmsh group or a patch file). The error's ``untyped`` attribute
         maps each such patch to its OpenFOAM type (or None)."""

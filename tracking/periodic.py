@@ -49,6 +49,7 @@ class PeriodicPair:
     rotation_angle_deg: float | None = None
     translation: tuple | None = None
     source: str = "scene"  # where the transform came from, for the messages
+    wedge: bool = False     # OpenFOAM's two wedge patches: a rotation about the line where their planes meet
 
     @classmethod
     def parse(cls, item, where="periodic"):
@@ -103,13 +104,18 @@ def read_openfoam_pairs(case) -> list[PeriodicPair]:
         return []
     with open(path) as fh:
         text = re.sub(r"//.*", "", re.sub(r"/\*.*?\*/", "", fh.read(), flags=re.S))
-    entries = {}
+    entries, wedges = {}, []
     for m in re.finditer(r"(\w[\w.:-]*)\s*\{([^{}]*)\}", text):
         body = m.group(2)
         kind = re.search(r"\btype\s+(\w+)\s*;", body)
         if kind and kind.group(1) in ("cyclic", "cyclicAMI"):
             entries[m.group(1)] = body
+        elif kind and kind.group(1) == "wedge":
+            wedges.append(m.group(1))
     pairs, seen = [], set()
+    if len(wedges) == 2:  # an axisymmetric case: its two wedge planes are one seam, turned by the wedge's angle
+        pairs.append(PeriodicPair(wedges[0], wedges[1], source=f"{path} ({wedges[0]}, {wedges[1]}: type wedge)",
+                                  wedge=True))
     for name, body in entries.items():
         nb = re.search(r"\bneighbourPatch\s+([\w.:-]+)\s*;", body)
         if name in seen or nb is None:
@@ -153,10 +159,31 @@ def _patch_faces(flow, name):
     return tm.face_centre[faces], tm.face_normal[faces], tm.face_area[faces]
 
 
+def wedge_axis(ca, na, aa, cb, nb, ab, where):
+    """(axis, a point on it) of two planar patches: the line where their planes meet (OpenFOAM's wedge)."""
+    planes = []
+    for c, n, a in ((ca, na, aa), (cb, nb, ab)):
+        normal = (n * a[:, None]).sum(axis=0)
+        normal /= np.linalg.norm(normal)
+        offset = float(normal @ ((c * a[:, None]).sum(axis=0) / a.sum()))
+        if np.abs(c @ normal - offset).max() > 1e-6 * max(np.ptp(c, axis=0).max(), 1e-300):
+            raise PatchError(f"{where}: the wedge patches must be planes; give the pair's rotation_axis")
+        planes.append((normal, offset))
+    axis = np.cross(planes[0][0], planes[1][0])
+    if np.linalg.norm(axis) < 1e-9:
+        raise PatchError(f"{where}: the two wedge planes are parallel; give the pair's translation")
+    axis /= np.linalg.norm(axis)
+    point = np.linalg.solve(np.array([planes[0][0], planes[1][0], axis]), [planes[0][1], planes[1][1], 0.0])
+    return axis, point
+
+
 def pair_transform(flow, pair: PeriodicPair):
     """(Q, t, text): x_b = Q x_a + t for the pair, checked against the two patches' faces."""
     ca, na, aa = _patch_faces(flow, pair.a)
     cb, nb, ab = _patch_faces(flow, pair.b)
+    if pair.wedge and pair.rotation_axis is None:
+        axis, point = wedge_axis(ca, na, aa, cb, nb, ab, f"periodic pair {pair.a!r} -> {pair.b!r} ({pair.source})")
+        pair = PeriodicPair(pair.a, pair.b, tuple(axis), tuple(point), None, None, pair.source, True)
     ga = (ca * aa[:, None]).sum(axis=0) / aa.sum()  # area-weighted centroids
     gb = (cb * ab[:, None]).sum(axis=0) / ab.sum()
     if pair.rotation_axis is not None:
@@ -268,9 +295,9 @@ def _swapped(p: PeriodicPair) -> PeriodicPair:
     """The same pair seen from b: the inverse transform."""
     if p.rotation_axis is not None:
         ang = None if p.rotation_angle_deg is None else -p.rotation_angle_deg
-        return PeriodicPair(p.b, p.a, p.rotation_axis, p.rotation_centre, ang, None, p.source)
+        return PeriodicPair(p.b, p.a, p.rotation_axis, p.rotation_centre, ang, None, p.source, p.wedge)
     tr = None if p.translation is None else tuple(-x for x in p.translation)
-    return PeriodicPair(p.b, p.a, None, None, None, tr, p.source)
+    return PeriodicPair(p.b, p.a, None, None, None, tr, p.source, p.wedge)
 
 
 def kernel_table(flow, pairs):

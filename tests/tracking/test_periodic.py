@@ -271,3 +271,52 @@ def test_seam_points_on_a_still_wall_take_its_velocity(still):
     else:
         assert "still wall" not in tr.periodic_notes[1]
         np.testing.assert_allclose(flow.U[corners], exact[corners] + [0.0, 0.0, 0.7], atol=1e-12)
+
+
+WEDGE = Path(__file__).resolve().parents[1] / "data" / "openfoam_pipewedge"
+
+
+def test_wedge_axis_is_where_the_two_planes_meet():
+    """tracking.periodic.wedge_axis on the sides of a 5-degree sector about z through (0.3, -0.2): that axis
+    and a point of it; parallel planes and a curved patch are errors that say what to give."""
+    from tracking.periodic import _patch_faces, wedge_axis
+
+    m = meshgen.sector((4, 6, 2), r_in=1.0, r_out=5.0, height=0.2, angle_deg=5.0)
+    m.points[:, :2] += (0.3, -0.2)
+    flow = _rotating(m)
+    a, b = _patch_faces(flow, "side1"), _patch_faces(flow, "side2")
+    axis, point = wedge_axis(*a, *b, "here")
+    assert abs(abs(axis[2]) - 1.0) < 1e-9
+    assert np.allclose(point[:2], (0.3, -0.2), atol=1e-9)
+    with pytest.raises(PatchError, match="parallel"):
+        wedge_axis(*a, *a, "here")
+    with pytest.raises(PatchError, match="must be planes"):
+        wedge_axis(*_patch_faces(flow, "outer"), *b, "here")
+
+
+def test_openfoam_wedge_is_a_periodic_pair():
+    """An axisymmetric OpenFOAM case (tests/data/openfoam_pipewedge: pipeCyclic's swirling pipe as a 5-degree
+    wedge one cell thick): its two wedge patches are one periodic pair turned by the wedge's angle about the line
+    where their planes meet (not mirrors: a mirror reverses a grain's swirl at every crossing, and the swirl then
+    throws every grain at the wall). Tracers started across the inlet stay in the wedge, none lost, and the swirl
+    (-2 rad/s about x for a ~10 s pass) turns them through many wedges: their circumferential velocity at the end
+    keeps the swirl's sign."""
+    flow = FlowField.from_file(WEDGE, velocity="U", density=1000.0, viscosity=1e-3)
+    assert flow.patch_file_types["side1"] == flow.patch_file_types["side2"] == "periodic"
+    tr = Tracker(flow, patch_types={"inlet": "inlet", "outlet": "outlet"}, slip_correction=False, max_time=30.0)
+    assert tr.periodic_notes[0].startswith("periodic 'side1' -> 'side2': rotation by -5.0000")
+    assert "about the axis (1, 0, -0)" in tr.periodic_notes[0] or "about the axis (1, 0, 0)" in tr.periodic_notes[0]
+    rng = np.random.default_rng(0)
+    n = 100
+    r = 0.45 * np.sqrt(rng.uniform(0.01, 1, n))
+    th = np.radians(rng.uniform(-2.4, 2.4, n))
+    X = np.column_stack([np.full(n, 0.02), r * np.sin(th), r * np.cos(th)])
+    res = tr.run(X, 1e-6, 2650.0)
+    assert res.counts["lost"] == 0 and res.counts["active"] == 0
+    angle = np.degrees(np.arctan2(res.position[:, 1], res.position[:, 2]))
+    assert np.all(np.abs(angle) <= 2.5 + 1e-4)
+    escaped = res.fate == 2
+    assert escaped.sum() > 20
+    pos, vel = res.position[escaped], res.velocity[escaped]
+    swirl = (pos[:, 1] * vel[:, 2] - pos[:, 2] * vel[:, 1])  # (r x v) . x: negative for omega = -2 rad/s about x
+    assert np.mean(swirl < 0) > 0.9
