@@ -97,14 +97,17 @@ def unrolled_polygons(dep, duct) -> tuple[list[np.ndarray], np.ndarray, tuple[fl
     angle = np.degrees(np.arctan2(points @ duct.e2, points @ duct.e1))
     centres = face_geometry(dep)[0] - duct.centre
     middle = np.degrees(np.arctan2(centres @ duct.e2, centres @ duct.e1))
+    sizes = np.diff(offsets)
+    owner = np.repeat(np.arange(len(sizes)), sizes)
+    spread = np.abs((angle[conn] - middle[owner] + 180.0) % 360.0 - 180.0)  # each vertex's angle from its face's
+    width = 2.0 * np.maximum.reduceat(spread, offsets[:-1])                     # each face's angular width
     columns = np.unique(np.round(middle, 6))
     gaps = np.diff(np.r_[columns, columns[0] + 360.0])
-    full = gaps.max() < max(5.0, 3.0 * np.median(gaps))
+    full = gaps.max() <= 1.5 * width.max()  # the faces tile the turn: no gap wider than a face (a wedge has one)
     if not full:  # a sector: cut the turn in its largest gap, then keep its middle within -180..180
         cut = columns[int(np.argmax(gaps))] + 0.5 * gaps.max()
         middle = (middle - cut) % 360.0 + cut
         middle -= 360.0 * np.round(np.average(middle, weights=face_geometry(dep)[2]) / 360.0)
-    sizes = np.diff(offsets)
     polys, faces = [], []
     for f in range(len(sizes)):
         ids = conn[offsets[f]:offsets[f + 1]]
@@ -123,8 +126,8 @@ def unrolled_polygons(dep, duct) -> tuple[list[np.ndarray], np.ndarray, tuple[fl
 
 
 def _angle_ticks(low: float, high: float) -> np.ndarray:
-    """Round angles: a step of 5, 10, 15, 30, 45 or 90° giving 3 to 9 ticks in the range."""
-    for step in (5.0, 10.0, 15.0, 30.0, 45.0, 90.0):
+    """Round angles: the finest step of 0.5, 1, 2, 2.5, 5, 10, 15, 30, 45 or 90° giving at most 9 ticks."""
+    for step in (0.5, 1.0, 2.0, 2.5, 5.0, 10.0, 15.0, 30.0, 45.0, 90.0):
         ticks = np.arange(np.ceil(low / step - 1e-9) * step, high + 1e-9, step)
         if len(ticks) <= 9:
             return ticks

@@ -120,6 +120,17 @@ def test_axial_position_is_the_coordinate_or_the_distance_from_the_upstream_end(
     assert np.allclose(np.unique(np.round(np.concatenate(polys)[:, 0], 9)), np.linspace(0.0, 0.4, 5))
 
 
+def test_one_column_of_faces_is_a_sector_not_a_turn():
+    """A 5-degree wedge, one face across (OpenFOAM's axisymmetric mesh): a sector of 87.5..92.5 degrees with
+    ticks every degree, not a full turn with the faces as a line across it."""
+    from coupling.pictures.unwrapped import _angle_ticks
+
+    dep = pipe(from_deg=87.5, to_deg=92.5, n_theta=2)
+    polys, faces, shown, full = unrolled_polygons(dep, duct_of_revolution(dep))
+    assert not full and shown == pytest.approx((87.5, 92.5)) and len(polys) == dep.n_cells
+    assert np.allclose(_angle_ticks(*shown), [88.0, 89.0, 90.0, 91.0, 92.0])
+
+
 def test_sector_across_the_cut_is_kept_whole():
     """A sector from 150 to 240 degrees (across 180) is one range, not two pieces at the ends of -180..180."""
     dep = pipe(from_deg=150, to_deg=240, n_theta=10)
