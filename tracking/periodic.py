@@ -16,6 +16,8 @@ Where the transform comes from, in this order:
 * ``translation`` given: that translation;
 * an OpenFOAM case's ``constant/polyMesh/boundary``: ``transform rotational`` with ``rotationAxis`` /
   ``rotationCentre`` (``rotationAngle`` if written), ``transform translational`` with ``separationVector``;
+* two plane patches that are not parallel (OpenFOAM's two ``wedge`` patches of an axisymmetric case, a sector's
+  flat sides): the rotation about the line where their planes meet (``wedge_axis``), its angle from the centroids;
 * otherwise the translation between the two centroids.
 
 The transform is checked before any tracking: a's face centres, mapped, must lie on b's surface (within half
@@ -159,6 +161,18 @@ def _patch_faces(flow, name):
     return tm.face_centre[faces], tm.face_normal[faces], tm.face_area[faces]
 
 
+def _planes_meet(na, aa, nb, ab) -> bool:
+    """Both patches are planes (every face normal within ~0.1° of the mean) and not parallel."""
+    means = []
+    for n, a in ((na, aa), (nb, ab)):
+        m = (n * a[:, None]).sum(axis=0)
+        m /= np.linalg.norm(m)
+        if (n @ m).min() < 1.0 - 2e-6:
+            return False
+        means.append(m)
+    return bool(np.linalg.norm(np.cross(*means)) > 1e-6)
+
+
 def wedge_axis(ca, na, aa, cb, nb, ab, where):
     """(axis, a point on it) of two planar patches: the line where their planes meet (OpenFOAM's wedge)."""
     planes = []
@@ -173,7 +187,11 @@ def wedge_axis(ca, na, aa, cb, nb, ab, where):
     if np.linalg.norm(axis) < 1e-9:
         raise PatchError(f"{where}: the two wedge planes are parallel; give the pair's translation")
     axis /= np.linalg.norm(axis)
+    axis *= np.sign(axis[np.argmax(np.abs(axis))])  # its main component positive: +x, not -x, in the notes
     point = np.linalg.solve(np.array([planes[0][0], planes[1][0], axis]), [planes[0][1], planes[1][1], 0.0])
+    size = max(np.ptp(np.concatenate([ca, cb]), axis=0).max(), 1e-300)
+    axis[np.abs(axis) < 1e-12] = 0.0
+    point[np.abs(point) < 1e-9 * size] = 0.0  # the round-off of a point on a coordinate axis
     return axis, point
 
 
@@ -181,9 +199,10 @@ def pair_transform(flow, pair: PeriodicPair):
     """(Q, t, text): x_b = Q x_a + t for the pair, checked against the two patches' faces."""
     ca, na, aa = _patch_faces(flow, pair.a)
     cb, nb, ab = _patch_faces(flow, pair.b)
-    if pair.wedge and pair.rotation_axis is None:
+    if pair.rotation_axis is None and pair.translation is None and (pair.wedge or _planes_meet(na, aa, nb, ab)):
+        # a wedge, or two plane sides that are not parallel: the rotation about the line where the planes meet
         axis, point = wedge_axis(ca, na, aa, cb, nb, ab, f"periodic pair {pair.a!r} -> {pair.b!r} ({pair.source})")
-        pair = PeriodicPair(pair.a, pair.b, tuple(axis), tuple(point), None, None, pair.source, True)
+        pair = PeriodicPair(pair.a, pair.b, tuple(axis), tuple(point), None, None, pair.source, pair.wedge)
     ga = (ca * aa[:, None]).sum(axis=0) / aa.sum()  # area-weighted centroids
     gb = (cb * ab[:, None]).sum(axis=0) / ab.sum()
     if pair.rotation_axis is not None:

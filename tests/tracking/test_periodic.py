@@ -95,9 +95,11 @@ def test_rotational_sector_matches_exact_solution(sector_flow):
 
 def test_transform_errors(sector_flow):
     types = {"inner": "wall", "outer": "wall", "bottom": "symmetry", "top": "symmetry"}
-    # no axis: the centroids' translation does not take one side onto the other
-    with pytest.raises(PatchError, match=r"faces of 'side1' do not land on 'side2' under the translation"):
-        Tracker(sector_flow, patch_types=types, periodic=[("side1", "side2")])
+    # no axis, two flat patches at an angle that are not images of each other: the rotation about their common
+    # line does not take one onto the other
+    with pytest.raises(PatchError, match=r"faces of 'top' do not land on 'side1' under the rotation"):
+        Tracker(sector_flow, patch_types={**types, "side2": "symmetry", "top": "periodic"},
+                periodic=[("side1", "top")])
     # an angle that turns side1 away from side2
     with pytest.raises(PatchError, match="do not land"):
         Tracker(sector_flow, patch_types=types,
@@ -320,3 +322,19 @@ def test_openfoam_wedge_is_a_periodic_pair():
     pos, vel = res.position[escaped], res.velocity[escaped]
     swirl = (pos[:, 1] * vel[:, 2] - pos[:, 2] * vel[:, 1])  # (r x v) . x: negative for omega = -2 rad/s about x
     assert np.mean(swirl < 0) > 0.9
+
+
+def test_flat_sides_at_an_angle_need_no_axis():
+    """A pair of flat sides that are not parallel (a sector's, or a foamToVTK export of a wedge case, whose types
+    are lost) is the rotation about their common line without a rotation_axis; the exported wedge gets the case
+    folder's transform."""
+    flow = _rotating(meshgen.sector((6, 8, 1), r_in=1.0, r_out=5.0, height=0.2, angle_deg=30.0))
+    types = {"inner": "wall", "outer": "wall", "bottom": "symmetry", "top": "symmetry"}
+    tr = Tracker(flow, patch_types=types, periodic=[("side1", "side2")], slip_correction=False)
+    assert tr.periodic_notes[0] == ("periodic 'side1' -> 'side2': rotation by 30 deg about the axis (0, 0, 1) "
+                                    "through (0, 0, 0) m")
+    vtk = FlowField.from_file(WEDGE / "VTK" / "openfoam_pipewedge_806.vtm", velocity="U", density=1000.0,
+                              viscosity=1e-3)
+    tv = Tracker(vtk, patch_types={"inlet": "inlet", "outlet": "outlet", "walls": "wall"}, slip_correction=False,
+                 periodic=[("side1", "side2")])
+    assert tv.periodic_notes[0].startswith("periodic 'side1' -> 'side2': rotation by -5.0000")
