@@ -9,26 +9,12 @@
 # openfoam-examples)
 set -euo pipefail
 cd "$(dirname "$0")"
-[ -n "${WM_PROJECT_DIR:-}" ] || export WM_PROJECT_DIR=/usr/share/openfoam
-SRC=/usr/share/doc/openfoam-examples/examples/incompressible/simpleFoam/pipeCyclic
-rm -rf constant system 0 0.orig [1-9]* VTK log.* case.foam postProcessing
-cp -r "$SRC"/constant "$SRC"/system "$SRC"/0.orig .
-chmod -R u+w constant system 0.orig
+source ../openfoam_case.sh
+copy_tutorial
 python3 ../../../cases/openfoam_tutorials/pipeCyclic_inlet.py 0.orig/U
 sed -i 's/^endTime .*/endTime         300;/; s/^writeInterval .*/writeInterval   300;/' system/controlDict
 blockMesh > log.blockMesh 2>&1
 topoSet > log.topoSet 2>&1
 refineHexMesh c0 -overwrite > log.refineHexMesh 2>&1
 rm -f constant/polyMesh/{cellLevel,pointLevel,level0Edge,refinementHistory}
-cp -r 0.orig 0
-simpleFoam > log.simpleFoam 2>&1
-T=$(foamListTimes -latestTime 2>/dev/null | tail -1)
-rm -rf 0 postProcessing
-find "$T" -maxdepth 1 -type f ! -name U -delete
-foamToVTK -latestTime -fields '(U)' > log.foamToVTK 2>&1
-rm -rf "$T/uniform" 0.orig
-touch case.foam
-grep -E "SIMPLE solution converged" log.simpleFoam | tail -1
-rm -f log.*
-rm -f system/decomposeParDict system/momentum system/coordinateTransform system/timeInfo
-echo "time directory: $T"; du -sh .
+solve_and_export
