@@ -258,6 +258,29 @@ def locate_into(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     return best
 
 
+@numba.njit(cache=True, error_model="numpy")
+def inset(x, F, t, frac, lam):
+    """Move x, a point of tet t's closure, the fraction ``frac`` of the way to the tet's centroid: its barycentric
+    coordinates (1 - frac) lam + frac / 4, none of them 0.  For the periodic image of a crossing point, which
+    locate_into leaves on the partner's face: a particle moving along the seam (no swirl at a wedge's planes in
+    a foamToVTK export) would otherwise leave through that face again at once, round-off deciding the side, and
+    go back and forth between the two patches without moving."""
+    bary(F, t, x[0], x[1], x[2], lam)
+    l1 = (1.0 - frac) * lam[1] + 0.25 * frac
+    l2 = (1.0 - frac) * lam[2] + 0.25 * frac
+    l3 = (1.0 - frac) * lam[3] + 0.25 * frac
+    m00, m01, m02 = F[t, 3], F[t, 4], F[t, 5]
+    m10, m11, m12 = F[t, 6], F[t, 7], F[t, 8]
+    m20, m21, m22 = F[t, 9], F[t, 10], F[t, 11]
+    det = m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20)
+    x[0] = F[t, 0] + ((m11 * m22 - m12 * m21) * l1 - (m01 * m22 - m02 * m21) * l2
+                      + (m01 * m12 - m02 * m11) * l3) / det
+    x[1] = F[t, 1] + (-(m10 * m22 - m12 * m20) * l1 + (m00 * m22 - m02 * m20) * l2
+                      - (m00 * m12 - m02 * m10) * l3) / det
+    x[2] = F[t, 2] + ((m10 * m21 - m11 * m20) * l1 - (m00 * m21 - m01 * m20) * l2
+                      + (m00 * m11 - m01 * m10) * l3) / det
+
+
 @numba.njit(cache=True, error_model="numpy", parallel=True)
 def locate_many(X, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     out = np.empty(X.shape[0], dtype=np.int64)

@@ -40,7 +40,7 @@ from .forces import (
     thermophoresis_coeff,
 )
 from .integrate import etd, phi
-from .locate import MAX_WALK, locate_into, locate_point, prefetch_row, walk
+from .locate import MAX_WALK, inset, locate_into, locate_point, prefetch_row, walk
 
 
 @intrinsic
@@ -68,6 +68,7 @@ LOST_REASONS = {
     LOST_PERIODIC: "the periodic image of the point where it left through a periodic patch is not inside the mesh",
 }
 # boundary types
+PERIODIC_INSET = 4e-12  # a periodic image's barycentric step toward its tet's centroid: ~1e-12, 1e-13 m in 0.1 m
 # PERIODIC + j: a face of a periodic patch whose crossing maps by row j of the table ptab (tracking/periodic.py)
 WALL, INLET, OUTLET, SYMMETRY, PERIODIC = 0, 1, 2, 3, 4
 PATCH_TYPES = {"wall": WALL, "inlet": INLET, "outlet": OUTLET, "symmetry": SYMMETRY, "periodic": PERIODIC}
@@ -570,6 +571,7 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                             event = 3
                             lost_why[p] = LOST_PERIODIC
                             break
+                        inset(xs, F, k3, PERIODIC_INSET, lam)  # off the partner's face (locate.inset)
                         kl = k3
                         continue
                     if kind == SYMMETRY:

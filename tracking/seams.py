@@ -20,7 +20,9 @@ both patches and its own image: its velocity converges to the axial one (the onl
 alone), by a factor cos(angle / 2) per pass.  Where a seam meets a still wall (one whose own points, those on no
 other patch, are all at rest in the file) its points on the wall are set to the wall's velocity, 0, and kept
 there: foamToVTK gives a wall's edge points the neighbouring patch's value (pipeCyclic's seam corners up to
-0.8 m/s), which left the column of wall faces beside side1 without deposit.  Cell-centre values are exact cell
+0.8 m/s, which left the column of wall faces beside side1 without deposit).  A wedge one cell thick has no wall
+point off its seam, so nothing says its wall is still: its foamToVTK export keeps the seam's values on the wall
+(up to 0.8 m/s), and the case folder is the better reading.  Cell-centre values are exact cell
 values and stay as they are; cell data used as given (piecewise constant) has no point values and is left alone.
 The flow is changed in place, once: every tracker on it then sees the same field.
 """
@@ -76,6 +78,8 @@ def _still_wall_corners(flow, walls, seam, speed):
         points = pairs[pairs[:, 1] == w, 0]
         on = np.intersect1d(points, seam)
         off = points[patches_at[points] == 1]
+        # still: its own points at rest in the file (a wall with none, e.g. one cell thick between a seam and a
+        # symmetry plane, or a wedge's, says nothing: it may move, and is left to the averaging)
         if len(on) and len(off) and np.abs(U[off]).max() <= TOLERANCE * max(speed, 1e-300):
             corners.append(on)
             largest = max(largest, float(np.linalg.norm(U[on], axis=1).max()))

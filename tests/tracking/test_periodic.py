@@ -338,3 +338,22 @@ def test_flat_sides_at_an_angle_need_no_axis():
     tv = Tracker(vtk, patch_types={"inlet": "inlet", "outlet": "outlet", "walls": "wall"}, slip_correction=False,
                  periodic=[("side1", "side2")])
     assert tv.periodic_notes[0].startswith("periodic 'side1' -> 'side2': rotation by -5.0000")
+
+
+def test_a_particle_moving_along_a_seam_is_not_trapped_on_it():
+    """foamToVTK's export of the wedge has no swirl at the wedge planes, so tracers there move along the seam. The
+    image of a crossing point is moved off the partner's face (locate.inset): before, a tracer started at r =
+    0.3318 m reached a plane at x = 0.72 m and then crossed back and forth between the two patches without moving
+    (x = 0.726 m after 1 s, 1 000 legs a step), and the run took minutes. Tracers in the flow's ~1 m/s core
+    travel ~1 m in 1 s."""
+    vtk = FlowField.from_file(WEDGE / "VTK" / "openfoam_pipewedge_806.vtm", velocity="U", density=1000.0,
+                              viscosity=1e-3)
+    tr = Tracker(vtk, patch_types={"inlet": "inlet", "outlet": "outlet", "walls": "wall"}, slip_correction=False,
+                 periodic=[("side1", "side2")], max_time=1.0)
+    rng = np.random.default_rng(4)
+    r = np.r_[0.3318, rng.uniform(0.25, 0.35, 19)]
+    th = np.radians(np.r_[0.0, rng.uniform(-2.4, 2.4, 19)])
+    X = np.column_stack([np.full(len(r), 0.02), r * np.sin(th), r * np.cos(th)])
+    res = tr.run(X, 10e-6, 2650.0)
+    assert res.counts["active"] == len(r)
+    assert res.position[:, 0].min() > 0.9
