@@ -101,7 +101,7 @@ def make_seams_continuous(flow, pairs, walls=(), max_passes: int = MAX_PASSES) -
     ends = [(patch_points(flow, flow.patch_index(a)), patch_points(flow, flow.patch_index(b))) for a, b, _, _ in pairs]
     seam = np.unique(np.concatenate([np.concatenate(e) for e in ends])) if ends else np.zeros(0, np.int64)
     # where a seam meets a still wall the velocity is the wall's, 0 (foamToVTK gives these points the coupled
-    # patch's value: pipeCyclic's up to 0.37 m/s); they stay 0 and the seam's other points are averaged with them
+    # patch's value: pipeCyclic's up to 0.8 m/s); they stay 0 and the seam's other points are averaged with them
     corners, corner_speed = _still_wall_corners(flow, walls, seam, speed)
     U[corners] = 0.0
     sides = []  # (points, their images, the images' tets, the rotation back to the points' side) per side
