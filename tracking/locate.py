@@ -243,32 +243,14 @@ def locate_into(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     for q in range(4):
         lam[q] = max(lam[q], 0.0)
         tot += lam[q]
-    # x = x0 + J (lam1, lam2, lam3), J the inverse of the frame's matrix (its rows in F[t, 3:12])
-    m00, m01, m02 = F[best, 3], F[best, 4], F[best, 5]
-    m10, m11, m12 = F[best, 6], F[best, 7], F[best, 8]
-    m20, m21, m22 = F[best, 9], F[best, 10], F[best, 11]
-    det = m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20)
-    l1, l2, l3 = lam[1] / tot, lam[2] / tot, lam[3] / tot
-    x[0] = F[best, 0] + ((m11 * m22 - m12 * m21) * l1 - (m01 * m22 - m02 * m21) * l2
-                         + (m01 * m12 - m02 * m11) * l3) / det
-    x[1] = F[best, 1] + (-(m10 * m22 - m12 * m20) * l1 + (m00 * m22 - m02 * m20) * l2
-                         - (m00 * m12 - m02 * m10) * l3) / det
-    x[2] = F[best, 2] + ((m10 * m21 - m11 * m20) * l1 - (m00 * m21 - m01 * m20) * l2
-                         + (m00 * m11 - m01 * m10) * l3) / det
+    _point_at(F, best, lam[1] / tot, lam[2] / tot, lam[3] / tot, x)
     return best
 
 
-@numba.njit(cache=True, error_model="numpy")
-def inset(x, F, t, frac, lam):
-    """Move x, a point of tet t's closure, the fraction ``frac`` of the way to the tet's centroid: its barycentric
-    coordinates (1 - frac) lam + frac / 4, none of them 0.  For the periodic image of a crossing point, which
-    locate_into leaves on the partner's face: a particle moving along the seam (no swirl at a wedge's planes in
-    a foamToVTK export) would otherwise leave through that face again at once, round-off deciding the side, and
-    go back and forth between the two patches without moving."""
-    bary(F, t, x[0], x[1], x[2], lam)
-    l1 = (1.0 - frac) * lam[1] + 0.25 * frac
-    l2 = (1.0 - frac) * lam[2] + 0.25 * frac
-    l3 = (1.0 - frac) * lam[3] + 0.25 * frac
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _point_at(F, t, l1, l2, l3, x):
+    """x = x0 + J (l1, l2, l3): the point of tet t with barycentric coordinates (1 - l1 - l2 - l3, l1, l2, l3),
+    J the inverse of the frame's matrix (its rows in F[t, 3:12])."""
     m00, m01, m02 = F[t, 3], F[t, 4], F[t, 5]
     m10, m11, m12 = F[t, 6], F[t, 7], F[t, 8]
     m20, m21, m22 = F[t, 9], F[t, 10], F[t, 11]
@@ -279,6 +261,18 @@ def inset(x, F, t, frac, lam):
                       - (m00 * m12 - m02 * m10) * l3) / det
     x[2] = F[t, 2] + ((m10 * m21 - m11 * m20) * l1 - (m00 * m21 - m01 * m20) * l2
                       + (m00 * m11 - m01 * m10) * l3) / det
+
+
+@numba.njit(cache=True, error_model="numpy")
+def inset(x, F, t, frac, lam):
+    """Move x, a point of tet t's closure, the fraction ``frac`` of the way to the tet's centroid: its barycentric
+    coordinates (1 - frac) lam + frac / 4, none of them 0.  For the periodic image of a crossing point, which
+    locate_into leaves on the partner's face: a particle moving along the seam (no swirl at a wedge's planes in
+    a foamToVTK export) would otherwise leave through that face again at once, round-off deciding the side, and
+    go back and forth between the two patches without moving."""
+    bary(F, t, x[0], x[1], x[2], lam)
+    _point_at(F, t, (1.0 - frac) * lam[1] + 0.25 * frac, (1.0 - frac) * lam[2] + 0.25 * frac,
+              (1.0 - frac) * lam[3] + 0.25 * frac, x)
 
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)
