@@ -126,15 +126,26 @@ def off_case_runs(tracking):
 
 
 def test_dispersion_off_gives_the_old_trajectories():
-    """Bit for bit the tracks of the tracker before dispersion (1123 and 549 wall impacts, SN drag with
-    gravity / Saffman-Mei lift, Magnus and rotational drag, analytic2 and adaptive)."""
+    """The tracks of the tracker before dispersion (1123 and 549 wall impacts, SN drag with gravity /
+    Saffman-Mei lift, Magnus and rotational drag, analytic2 and adaptive): every step count, fate and impact
+    count exactly, the end states to round-off.
+
+    Bit for bit holds only on the CPU that wrote the file: numba compiles for the host CPU and glibc picks its
+    exp/pow/expm1 code by CPU feature, so on an AMD EPYC (2026-12-17) the same code ended 125 of 300 positions
+    up to 2.9e-16 m away (velocities 1.6e-13 m/s, times 7.8e-16 s) with the same steps, fates and impacts.  The
+    tolerances are ~1000x that; any change of the arithmetic that dispersion-off must not make (an extra
+    random or force term) moves the steps and the end states by far more."""
     import tracking
     import tracking.meshgen  # noqa: F401
 
     ref = np.load(os.path.join(HERE, "..", "data", "dispersion_off_reference.npz"))
     out = off_case_runs(tracking)
     for key in ref.files:
-        assert np.array_equal(out[key], ref[key]), key
+        if key.endswith(("_steps", "_fate", "_impacts")):
+            assert np.array_equal(out[key], ref[key]), key
+        else:  # positions in a unit box (m), velocities ~1 m/s, times <= 2 s
+            atol = {"position": 1e-13, "velocity": 1e-10, "time": 1e-13}[key.split("_", 1)[1]]
+            np.testing.assert_allclose(out[key], ref[key], rtol=0, atol=atol, err_msg=key)
 
 
 @pytest.fixture(scope="module")
