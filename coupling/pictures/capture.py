@@ -73,12 +73,16 @@ def plot_capture_efficiency(per_diameter: list[dict], png_path, csv_path, title:
     ax.errorbar(d, eta, yerr=bars, fmt="o-", color="#2b6cb0", ecolor="#7a9cc6", capsize=4, lw=1.5, ms=5,
                 label="stuck / injected, 95 % Wilson interval")
     top = float(high.max()) if len(high) else 1.0
-    ymax = 1.0 if top > 0.6 else 1.25 * top  # room above the highest bar for its count
+    # room above the highest bar for its count: up to 1 when the bars stay under 0.88, else 1.12 (a count over a
+    # bar that ends at 1 would run into the title), with ticks at most at 1
+    ymax = (1.12 if top > 0.88 else 1.0) if top > 0.6 else 1.25 * top
     for x, y, r in zip(d, high, rows, strict=True):
         ax.annotate(f"{r['stuck']}/{r['injected']}", (x, y), xytext=(0, 4), textcoords="offset points",
                     ha="center", va="bottom", fontsize=8, color="#333333")
     ax.set_xscale("log")
     ax.set_ylim(0.0, max(ymax, 1e-3))
+    if ymax > 1.0:
+        ax.set_yticks(np.linspace(0.0, 1.0, 6))
     if len(d):
         ax.set_xlim(d.min() / 1.3, d.max() * 1.3)
     ax.set_xlabel("particle diameter [µm]")
@@ -87,7 +91,7 @@ def plot_capture_efficiency(per_diameter: list[dict], png_path, csv_path, title:
     ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="best", fontsize=8)  # not over a point near the top left
     if title:
         ax.set_title(title, fontsize=11)
     save(fig, png_path)

@@ -294,6 +294,29 @@ def test_capture_efficiency_csv(tmp_path):
     assert (tmp_path / "c.png").stat().st_size > 10_000
 
 
+def test_capture_counts_stay_inside_the_axes(tmp_path, monkeypatch):
+    """A diameter that nearly all sticks (98/100, its bar ending at 0.996): its count is drawn inside the axes,
+    clear of the title (the squareBendHot scene's 5 um count ran into it), and the y ticks stop at 1."""
+    import coupling.pictures.capture as capture
+
+    figures = []
+    monkeypatch.setattr(capture, "save", lambda fig, path: figures.append(fig))
+    rows = [{"diameter": d, "injected": 100, "stuck": k, "escaped": 100 - k, "active": 0, "lost": 0,
+             "capture_efficiency": k / 100} for d, k in ((1e-6, 12), (5e-6, 98), (50e-6, 0))]
+    plot_capture_efficiency(rows, tmp_path / "c.png", tmp_path / "c.csv", title="a title")
+    fig = figures[0]
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    box = ax.get_window_extent()
+    title = ax.title.get_window_extent()
+    counts = [t for t in ax.texts if "/" in t.get_text()]
+    assert len(counts) == 3
+    for t in counts:
+        e = t.get_window_extent()
+        assert box.y0 <= e.y0 and e.y1 <= box.y1 and e.y1 < title.y0, t.get_text()
+    assert max(ax.get_yticks()) == pytest.approx(1.0)
+
+
 # ---- rendering --------------------------------------------------------------------------------------------
 
 def colours_in(png):
