@@ -13,7 +13,7 @@ import numpy as np
 from bouncestick import ImpactModel
 from bouncestick.errors import InputError
 from bouncestick.model import check_integrator_options
-from tracking import FlowField, Tracker
+from tracking import FlowField, Sutherland, Tracker
 from tracking.errors import FlowFieldError, PatchError
 from tracking.flow import UNCOVERED
 from tracking.walls import Restitution, Specular, Stick
@@ -46,8 +46,16 @@ def load_flow(scene: Scene) -> FlowField:
         raise
 
 
+def _viscosity(v):
+    """The [flow] viscosity as FlowField takes it: a number, an array name or a tracking.gas law."""
+    if isinstance(v, dict):  # law = "sutherland" (coupling.scene checked the keys)
+        return Sutherland(v.get("As"), v.get("Ts"), v.get("temperature", "T"))
+    return v
+
+
 def _read_flow(f, cdp) -> FlowField:
-    return FlowField.from_file(f["file"], velocity=f["velocity"], density=f["density"], viscosity=f["viscosity"],
+    return FlowField.from_file(f["file"], velocity=f["velocity"], density=f["density"],
+                               viscosity=_viscosity(f["viscosity"]),
                                patch_files=f["patch_files"] or None, patch_array=f["patch_array"],
                                cell_data_to_points=cdp,
                                cache=None if f.get("cache", True) else False)  # true: unless BOUNCESTICK_CACHE=0

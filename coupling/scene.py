@@ -57,6 +57,32 @@ def _flow_property(unit):
     return check
 
 
+#: [flow] viscosity = { law = ... }: the laws and their keys (tracking/gas.py)
+VISCOSITY_LAWS = {"sutherland": {"As", "Ts", "temperature"}}
+
+
+def _viscosity(v):
+    """[flow] viscosity: a number (Pa s), an array name, or { law = "sutherland", As, Ts, temperature }."""
+    if not isinstance(v, dict):
+        return _flow_property("Pa s")(v)
+    law = v.get("law")
+    if law not in VISCOSITY_LAWS:
+        return f"as a table needs law = one of {', '.join(map(repr, VISCOSITY_LAWS))}"
+    unknown = sorted(set(v) - VISCOSITY_LAWS[law] - {"law"})
+    if unknown:
+        return f"has the unknown key {unknown[0]!r} (known: law, {', '.join(sorted(VISCOSITY_LAWS[law]))})"
+    if ("As" in v) != ("Ts" in v):
+        return "needs both As (Pa s/K^0.5) and Ts (K), or neither (then read from the OpenFOAM case)"
+    for key in ("As", "Ts"):
+        x = v.get(key, 1.0)
+        if isinstance(x, bool) or not isinstance(x, int | float) or not (math.isfinite(x) and x > 0):
+            return f"{key} must be a number > 0"
+    t = v.get("temperature", "T")
+    if not (isinstance(t, str) and t.strip()):
+        return "temperature must be the name of the flow's temperature array (K)"
+    return None
+
+
 def _count(v):
     return None if v >= 1 else "must be an integer >= 1 (particles per diameter class)"
 
@@ -86,7 +112,7 @@ FLOW = {
     "file": Key(str, REQUIRED),
     "velocity": Key(str, "U"),
     "density": Key((float, str), 1.2, _flow_property("kg/m3")),
-    "viscosity": Key((float, str), 1.81e-5, _flow_property("Pa s")),
+    "viscosity": Key((float, str, dict), 1.81e-5, _viscosity),
     "patch_files": Key(dict, {}),
     "patch_array": Key(str, None),
     "cell_data": Key(str, "interpolate", one_of("interpolate", "as_given")),

@@ -188,6 +188,22 @@ def test_flow_viscosity_names_the_table(tmp_path, capfd, flows):
     run_fails(tmp_path, capfd, path, needles=["[flow] viscosity", "got -2e-05", "Pa s"])
 
 
+@pytest.mark.parametrize("law, needles", [
+    ('{ law = "andrade" }', ["[flow] viscosity", "law = one of 'sutherland'"]),
+    ('{ law = "sutherland", As = 1.458e-6 }', ["[flow] viscosity", "both As", "Ts (K)"]),
+    ('{ law = "sutherland", As = -1.0, Ts = 110.4 }', ["[flow] viscosity", "As must be a number > 0"]),
+    ('{ law = "sutherland", mu0 = 1.7e-5 }', ["[flow] viscosity", "unknown key 'mu0'"]),
+    ('{ law = "sutherland", temperature = "" }', ["[flow] viscosity", "temperature array"]),
+    ('{ law = "sutherland" }', ["[flow] viscosity", "needs As and Ts"]),  # a Gmsh file: no OpenFOAM case
+    ('{ law = "sutherland", As = 1.458e-6, Ts = 110.4 }', ["[flow] viscosity: temperature array 'T' not found",
+                                                           "flow.msh"]),
+])
+def test_flow_viscosity_law_errors(tmp_path, capfd, flows, law, needles):
+    path = scene(tmp_path, flows / "flow.msh")
+    path.write_text(path.read_text().replace("viscosity = 1.8e-5", f"viscosity = {law}"))
+    run_fails(tmp_path, capfd, path, needles=needles)
+
+
 def test_flow_array_name_errors_name_the_array_and_file(tmp_path, capfd, flows):
     path = scene(tmp_path, flows / "flow.msh")
     path.write_text(path.read_text().replace("viscosity = 1.8e-5", 'viscosity = "mu"'))

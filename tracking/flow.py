@@ -15,6 +15,7 @@ import numpy as np
 
 from . import cache as _cache
 from .errors import FlowFieldError, PatchError
+from .gas import Sutherland, case_of_export
 from .locate import Grid, bary, locate_many, tet_frames, tet_records, write_record_velocities
 from .mesh import (
     PreparedVolume,
@@ -198,9 +199,10 @@ class FlowField:
     or :meth:`from_pyvista`.
 
     velocity: array name (point or cell data).  density, viscosity: constants [kg/m3], [Pa s] or array
-    names.  cell_data_to_points: None (default) uses point data at the mesh vertices when the file has
-    them (else inverse-distance interpolation of the cell data) and the cell values at the cell centres
-    (OpenFOAM's cellPoint interpolation); True always interpolates the cell data to the vertices;
+    names; viscosity also a ``tracking.gas.Sutherland`` law on the flow's temperature array.
+    cell_data_to_points: None (default) uses point data at the mesh vertices when the file has them (else
+    inverse-distance interpolation of the cell data) and the cell values at the cell centres (OpenFOAM's
+    cellPoint interpolation); True always interpolates the cell data to the vertices;
     False uses the cell data as given (piecewise constant per cell).
     """
 
@@ -246,9 +248,13 @@ class FlowField:
         self.U = U
         self.props = np.zeros((0, 0))
         self.density = self.viscosity = None
+        self.gas_notes = []  # how density and viscosity were obtained, where not plainly given (the run prints them)
         cols = []
         for key, val, unit in (("density", density, "kg/m3"), ("viscosity", viscosity, "Pa s")):
-            if isinstance(val, str):
+            if isinstance(val, Sutherland):
+                cols.append(self._sutherland(val))
+                setattr(self, key, len(cols) - 1)
+            elif isinstance(val, str):
                 arr = self._resolve(val, 1, key)
                 if np.any(arr <= 0):
                     raise FlowFieldError(f"{key} array {val!r} in {self.source} has non-positive values "
@@ -262,6 +268,24 @@ class FlowField:
                 setattr(self, key, float(val))
         if cols:
             self.props = np.ascontiguousarray(np.stack(cols, axis=1))
+        if not isinstance(density, str) and "rho" in self.volume.point_data.keys() | self.volume.cell_data.keys():
+            self.gas_notes.append(f"{self.source} has a density array 'rho' but [flow] density is the constant "
+                                  f"{density:g} kg/m3; density = \"rho\" uses the field's")
+
+    def _sutherland(self, law):
+        """The viscosity at the tet points from the law and the flow's temperature array."""
+        if law.As is None:
+            raise FlowFieldError("viscosity: the Sutherland law needs As and Ts: give them, or read the flow from "
+                                 "an OpenFOAM case folder (or its foamToVTK export inside it) whose "
+                                 "constant/thermophysicalProperties has them")
+        T = self._resolve(law.temperature, 1, "viscosity: temperature").reshape(-1)
+        if np.any(T <= 0):
+            raise FlowFieldError(f"viscosity: temperature array {law.temperature!r} in {self.source} has "
+                                 f"non-positive values (min {T.min():g} K); the Sutherland law needs kelvin")
+        mu = law.viscosity(T)
+        self.gas_notes.append(f"{law.describe()}: {mu.min():.4g}..{mu.max():.4g} Pa s at {T.min():.5g}.."
+                              f"{T.max():.5g} K")
+        return mu
 
     # ------------------------------------------------------------------ the prepared arrays (tracking.cache)
     _ARRAYS = ("F", "lo", "hi", "tet_L", "btri_normal", "face_patch")
@@ -570,6 +594,8 @@ class FlowField:
             return cls.from_openfoam(path, velocity=velocity, density=density, viscosity=viscosity,
                                      cell_data_to_points=cell_data_to_points, time=time, patch_files=patch_files,
                                      cache=cache)
+        if isinstance(viscosity, Sutherland) and viscosity.As is None and case_of_export(path):
+            viscosity = viscosity.for_case(case_of_export(path))  # a foamToVTK export inside its case folder
         fields = dict(velocity=velocity, density=density, viscosity=viscosity, cell_data_to_points=cell_data_to_points)
         multiblock = path.lower().endswith((".vtm", ".vtmb"))
         options = {"reader": "multiblock" if multiblock else "volume", "patch_array": patch_array}
@@ -637,6 +663,8 @@ class FlowField:
         else:
             foams = []
             fname, casedir = case, os.path.dirname(case)
+        if isinstance(viscosity, Sutherland):
+            viscosity = viscosity.for_case(casedir or ".")
         fields = dict(velocity=velocity, density=density, viscosity=viscosity, cell_data_to_points=cell_data_to_points)
         options = {"reader": "openfoam", "time": time}
         key, flow = cls._cached(case, _cache.openfoam_files(casedir or ".", time), patch_files, options, cache,

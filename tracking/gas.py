@@ -1,0 +1,121 @@
+"""Gas viscosity that varies through the flow: Sutherland's law on the flow's temperature field.
+
+A compressible solver (OpenFOAM's rhoSimpleFoam, rhoPimpleFoam, ...) writes U, p, T and rho but not the
+viscosity, which it evaluates from T with the transport model of ``constant/thermophysicalProperties``.  A hot
+gas-turbine flow at 1000 K has 2.3 times the viscosity of air at room temperature, so the drag of a constant
+viscosity would be wrong by that factor.  ``Sutherland`` gives the viscosity at every point of the field from
+its temperature array, with the coefficients given or read from the case (``read_openfoam_sutherland``).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .errors import FlowFieldError
+
+#: where an OpenFOAM case keeps its gas properties, relative to the case folder
+THERMO_FILE = os.path.join("constant", "thermophysicalProperties")
+
+
+@dataclass(frozen=True)
+class Sutherland:
+    """Sutherland (1893): mu = As T^(3/2) / (T + Ts), in OpenFOAM's form (sutherlandTransport: As in Pa s K^-1/2,
+    Ts in K).  Air: As = 1.458e-6, Ts = 110.4 (mu = 1.716e-5 Pa s at 273 K, the coefficients White quotes in
+    Viscous Fluid Flow, ch. 1).  As, Ts None: read from the OpenFOAM case the flow comes from (``for_case``).
+    temperature: the name of the flow's temperature array (K).
+
+    >>> print(f"{Sutherland(1.458e-6, 110.4).viscosity(273.15):.4g} Pa s")
+    1.716e-05 Pa s
+    """
+
+    As: float | None = None
+    Ts: float | None = None
+    temperature: str = "T"
+    source: str = ""  # the file the coefficients came from, for the run's notes
+
+    def viscosity(self, T):
+        """mu [Pa s] at the temperatures T [K]."""
+        T = np.asarray(T, dtype=np.float64)
+        return self.As * T * np.sqrt(T) / (T + self.Ts)
+
+    def for_case(self, case_dir: str) -> Sutherland:
+        """This law with As and Ts from the case's constant/thermophysicalProperties when not given."""
+        if self.As is not None:
+            return self
+        As, Ts, path = read_openfoam_sutherland(case_dir)
+        return replace(self, As=As, Ts=Ts, source=path)
+
+    def describe(self) -> str:
+        where = f" from {self.source}" if self.source else ""
+        return (f"viscosity: Sutherland's law on the temperature array {self.temperature!r}, As = {self.As:g} "
+                f"Pa s/K^0.5, Ts = {self.Ts:g} K{where}")
+
+
+def _strip_comments(text: str) -> str:
+    text = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
+    return re.sub(r"//.*", "", text)
+
+
+def _block(text: str, name: str) -> str | None:
+    """The body of the first dictionary ``name { ... }`` (nested braces allowed), or None."""
+    m = re.search(r"\b" + re.escape(name) + r"\s*\{", text)
+    if m is None:
+        return None
+    depth, i = 1, m.end()
+    while depth and i < len(text):
+        depth += {"{": 1, "}": -1}.get(text[i], 0)
+        i += 1
+    return text[m.end(): i - 1]
+
+
+def _entry(body: str, key: str) -> str | None:
+    m = re.search(r"(?:^|[\s;{}])" + re.escape(key) + r"\s+([^;{}]+);", body)
+    return m.group(1).strip() if m else None
+
+
+def read_openfoam_sutherland(case_dir: str) -> tuple[float, float, str]:
+    """(As, Ts, path) of a case whose constant/thermophysicalProperties has ``transport sutherland`` and one
+    mixture (pureMixture).  Any other transport, a missing file or missing coefficients is a FlowFieldError that
+    names the file and what to write in the scene instead."""
+    path = os.path.join(case_dir, THERMO_FILE)
+    if not os.path.exists(path):
+        raise FlowFieldError(f"viscosity: the Sutherland law without As and Ts reads them from an OpenFOAM case's "
+                             f"{THERMO_FILE}, and {path!r} does not exist; give them, e.g. viscosity = "
+                             f"{{ law = \"sutherland\", As = 1.458e-6, Ts = 110.4 }} (air)")
+    text = _strip_comments(open(path).read())
+    thermo_type = _block(text, "thermoType") or ""
+    transport = _entry(thermo_type, "transport")
+    mixture = _block(text, "mixture")
+    coeffs = _block(mixture, "transport") if mixture is not None else None
+    if transport != "sutherland" or coeffs is None:
+        mu = _entry(coeffs, "mu") if coeffs is not None else None
+        hint = f"; it gives mu = {mu} Pa s: set [flow] viscosity = {mu}" if transport == "const" and mu else ""
+        raise FlowFieldError(f"viscosity: {path} has transport {transport!r} (thermoType) "
+                             f"{'and a mixture' if mixture is not None else 'and no mixture'} dictionary, not "
+                             f"Sutherland's law with one mixture{hint}")
+    values = {}
+    for key in ("As", "Ts"):
+        raw = _entry(coeffs, key)
+        try:
+            values[key] = float(raw)
+        except (TypeError, ValueError):
+            raise FlowFieldError(f"viscosity: {path}: mixture/transport has no number {key} (got {raw!r})") from None
+        if not (np.isfinite(values[key]) and values[key] > 0):
+            raise FlowFieldError(f"viscosity: {path}: mixture/transport {key} = {raw} must be > 0")
+    return values["As"], values["Ts"], path
+
+
+def case_of_export(path: str) -> str | None:
+    """The OpenFOAM case folder a foamToVTK export lies in (``case/VTK/name_T.vtm`` or a file below
+    ``case/VTK/``): the nearest folder above ``path`` holding constant/thermophysicalProperties, at most three
+    levels up; None if there is none."""
+    here = os.path.dirname(os.path.abspath(path))
+    for _ in range(3):
+        if os.path.exists(os.path.join(here, THERMO_FILE)):
+            return here
+        here = os.path.dirname(here)
+    return None
