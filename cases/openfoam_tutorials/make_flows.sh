@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# Compute four OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
+# Compute five OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
 #
-#   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|airFoil2D|pipeCyclic|all]      (default: all)
+#   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|all]
+#                                                                                              (default: all)
 #
-# For each case: copy incompressible/simpleFoam/<name> from the installed tutorials into run/<name>/,
-# blockMesh (airFoil2D ships its mesh: none) + simpleFoam (what the tutorials' Allrun does),
+# For each case: copy incompressible/simpleFoam/<name> (squareBendHot: compressible/rhoSimpleFoam/squareBend)
+# from the installed tutorials into run/<name>/, blockMesh (airFoil2D ships its mesh: none) + simpleFoam
+# (squareBendHot: rhoSimpleFoam) (what the tutorials' Allrun does),
 # keep only the latest time directory, foamToVTK -latestTime (default XML output: VTK/<name>_<T>.vtm
 # + VTK/<name>_<T>/internal.vtu + VTK/<name>_<T>/boundary/<patch>.vtp), touch case.foam.
-# Logs (log.blockMesh, log.simpleFoam, log.foamToVTK) and a summary (make_flows.txt) stay in run/<name>/.
+# Logs (log.blockMesh, log.simpleFoam or log.rhoSimpleFoam, log.foamToVTK) and a summary (make_flows.txt) stay in run/<name>/.
 #
 # Settings changed from the tutorials (to finish in a few minutes on 2 cores):
 #   pitzDaily : none (endTime 2000, stops on residualControl p 1e-2, U/k/epsilon 1e-3 after ~280 iterations)
@@ -17,10 +19,13 @@
 #               blockMesh + topoSet + refineHexMesh c0 as its Allrun; the inlet's codedFixedValue (compiled by
 #               OpenFOAM at run time, which it refuses to do as root) is the same solid-body swirl written as
 #               cylindricalInletVelocity (v = (1, 2z, -2y) m/s: omega = -2 rad/s about x)
+#   squareBendHot: rhoSimpleFoam -noFunctionObjects (the tutorial's sampling and derived fields each iteration
+#               tripled its time; nothing here reads them); stops on residualControl after ~156 iterations (~1 min)
 # Environment: OPENFOAM_TUTORIALS (tutorial root), SQUAREBEND_END_TIME, PITZDAILY_END_TIME.
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
-TUT=${OPENFOAM_TUTORIALS:-/usr/share/doc/openfoam-examples/examples}/incompressible/simpleFoam
+ROOT=${OPENFOAM_TUTORIALS:-/usr/share/doc/openfoam-examples/examples}
+TUT=$ROOT/incompressible/simpleFoam
 if [ -z "${WM_PROJECT_DIR:-}" ]; then
     for rc in /usr/share/openfoam/etc/bashrc /usr/lib/openfoam/openfoam1912/etc/bashrc; do
         [ -f "$rc" ] && { set +eu; source "$rc" >/dev/null 2>&1; set -eu; break; }
@@ -39,9 +44,9 @@ prepare_pipeCyclic() {
     rm -rf 0 && cp -r 0.orig 0
 }
 
-run_case() {
-    local name=$1 end_time=$2 write_all=$3 mesh=${4:-blockMesh}
-    local src=$TUT/$name dst=$HERE/run/$name
+run_case() {  # name endTime write_all [mesh] [tutorial folder] [solver and its options]
+    local name=$1 end_time=$2 write_all=$3 mesh=${4:-blockMesh} src=${5:-$TUT/$1} solver=${6:-simpleFoam}
+    local dst=$HERE/run/$name log=log.${solver%% *}
     [ -d "$src" ] || { echo "tutorial not found: $src" >&2; exit 1; }
     echo "== $name"
     rm -rf "$dst"; mkdir -p "$HERE/run"
@@ -58,7 +63,7 @@ run_case() {
     if [ "$mesh" = blockMesh ]; then blockMesh > log.blockMesh 2>&1; else checkMesh > log.checkMesh 2>&1; fi
     [ "$name" = pipeCyclic ] && prepare_pipeCyclic
     t1=$(now)
-    simpleFoam > log.simpleFoam 2>&1
+    $solver > "$log" 2>&1
     t2=$(now)
     local T
     T=$(foamListTimes -latestTime 2>/dev/null | tail -1)
@@ -72,18 +77,18 @@ run_case() {
     if [ "$mesh" = blockMesh ]; then ncells=$(sed -n 's/^ *nCells: *//p' log.blockMesh | tail -1)
     else ncells=$(sed -n 's/^ *cells: *//p' log.checkMesh | head -1); fi
     {
-        echo "case: $name (tutorial incompressible/simpleFoam/$name, OpenFOAM v1912)"
+        echo "case: $name (tutorial ${src#"$ROOT"/}, $solver, OpenFOAM v1912)"
         echo "cells: $ncells"
         echo "endTime: $(foamDictionary -entry endTime -value system/controlDict)  kept time: $T"
-        grep -E "SIMPLE solution converged" log.simpleFoam || echo "stopped at endTime (no residualControl convergence)"
+        grep -E "SIMPLE solution converged" "$log" || echo "stopped at endTime (no residualControl convergence)"
         echo "initial residuals of the last iteration (Time = $T):"
         # the last iteration's block: from the last "Time = " line to the end
-        awk '/^Time = /{buf=""} {buf=buf $0 "\n"} END{printf "%s", buf}' log.simpleFoam \
+        awk '/^Time = /{buf=""} {buf=buf $0 "\n"} END{printf "%s", buf}' "$log" \
             | sed -n 's/.*Solving for \([A-Za-z]*\), Initial residual = \([^,]*\), Final residual = \([^,]*\), No Iterations \(.*\)/    \1 initial \2 final \3 (iterations \4)/p'
-        grep -E "time step continuity errors" log.simpleFoam | tail -1 | sed 's/^/    /'
+        grep -E "time step continuity errors" "$log" | tail -1 | sed 's/^/    /'
         echo "foamToVTK wrote:"
         sed -n 's/^ *\(Internal\|Boundary\) *: */    /p' log.foamToVTK
-        echo "wall time: $mesh $(dt "$t0" "$t1") s, simpleFoam $(dt "$t1" "$t2") s, foamToVTK $(dt "$t2" "$t3") s, total $(dt "$t0" "$t3") s"
+        echo "wall time: $mesh $(dt "$t0" "$t1") s, ${solver%% *} $(dt "$t1" "$t2") s, foamToVTK $(dt "$t2" "$t3") s, total $(dt "$t0" "$t3") s"
     } | tee make_flows.txt
     cd "$HERE"
 }
@@ -95,10 +100,14 @@ case "$what" in
     squareBend) run_case squareBend "${SQUAREBEND_END_TIME:-300}" no ;;
     airFoil2D)  run_case airFoil2D 500 no checkMesh ;;
     pipeCyclic) run_case pipeCyclic 300 no ;;
+    squareBendHot) run_case squareBendHot "" no blockMesh "$ROOT/compressible/rhoSimpleFoam/squareBend" \
+                   "rhoSimpleFoam -noFunctionObjects" ;;
     all)        run_case pitzDaily "${PITZDAILY_END_TIME:-}" yes
                 run_case squareBend "${SQUAREBEND_END_TIME:-300}" no
                 run_case airFoil2D 500 no checkMesh
-                run_case pipeCyclic 300 no ;;
-    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|all]" >&2; exit 2 ;;
+                run_case pipeCyclic 300 no
+                run_case squareBendHot "" no blockMesh "$ROOT/compressible/rhoSimpleFoam/squareBend" \
+                    "rhoSimpleFoam -noFunctionObjects" ;;
+    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|all]" >&2; exit 2 ;;
 esac
 echo "total wall time: $(dt "$start" "$(now)") s"
