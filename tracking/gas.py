@@ -24,9 +24,10 @@ THERMO_FILE = os.path.join("constant", "thermophysicalProperties")
 @dataclass(frozen=True)
 class Sutherland:
     """Sutherland (1893): mu = As T^(3/2) / (T + Ts), in OpenFOAM's form (sutherlandTransport: As in Pa s K^-1/2,
-    Ts in K).  Air: As = 1.458e-6, Ts = 110.4 (mu = 1.716e-5 Pa s at 273 K, the coefficients White quotes in
-    Viscous Fluid Flow, ch. 1).  As, Ts None: read from the OpenFOAM case the flow comes from (``for_case``).
-    temperature: the name of the flow's temperature array (K).
+    Ts in K).  Air: As = 1.458e-6, Ts = 110.4, the U.S. Standard Atmosphere (1976) values of its viscosity
+    formula (mu = 1.716e-5 Pa s at 273 K, as White, Viscous Fluid Flow, Table 1-2, has it with S = 111 K).
+    As, Ts None: read from the OpenFOAM case the flow comes from (``for_case``).  temperature: the name of the
+    flow's temperature array (K).
 
     >>> print(f"{Sutherland(1.458e-6, 110.4).viscosity(273.15):.4g} Pa s")
     1.716e-05 Pa s
