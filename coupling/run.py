@@ -388,14 +388,14 @@ def _kept(merger, engine):
 
 def _pictures(scene, dep, boundary, summary, folder: Path) -> None:
     """deposition.png (the 3-D map, the same picture as ``bouncestick show``), deposition_profile.png/.csv
-    (2-D walls and bodies of revolution) and capture_efficiency.png/.csv."""
+    (2-D walls, bodies and ducts of revolution, other ducts) and capture_efficiency.png/.csv."""
     from .pictures.capture import plot_capture_efficiency
     from .pictures.profiles import plot_profiles
     from .pictures.render import render_map
 
     if dep.n_cells:  # no wall patch: no map to draw (a 2-D section without VTK; render_map converts for VTK)
         render_map(dep, folder / "deposition.png", boundary=boundary)
-        plot_profiles(dep, folder / "deposition_profile.png")
+        plot_profiles(dep, folder / "deposition_profile.png", boundary=boundary)
     name = f"{scene.path.parent.name}/{scene.path.name}"
     plot_capture_efficiency(summary["per_diameter"], folder / "capture_efficiency.png",
                             folder / "capture_efficiency.csv", title=name)

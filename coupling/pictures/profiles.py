@@ -15,8 +15,12 @@ least (a cylinder across a 3-D domain; not the curved walls of a duct bend), is 
 by angle about its axis, one bin per angular column of faces, mass and area summed per bin. The inside of a
 duct of revolution (a pipe, a periodic sector of one, a cone: ``unwrapped.duct_of_revolution``) is binned by
 distance along its axis, one bin per axial column of faces (up to 200 even bins on an unstructured wall),
-each row the circumferential sum. Other 3-D walls (a duct bend) have no natural line; they get no profile,
-and ``wall_profiles`` leaves them out.
+each row the circumferential sum. Other 3-D walls that run from an inlet to an outlet (a duct bend, a
+passage; the boundary surface says where the inlets and outlets are) are binned by the distance along the duct
+from the inlet (``duct_path``: a harmonic coordinate from the inlet rim to the outlet rim, turned into length
+along the path of its level sets' centroids), 200 even bins or fewer on a coarse wall. A wall that touches no
+inlet or no outlet (a body in the flow that is not of revolution) has no natural line; it gets no profile,
+and ``wall_profiles`` leaves it out.
 
 Each profile row sums its faces: area, stuck mass, impacts; per-area values are sums / area (fluxes are
 area-weighted), so the rows' areas add up to the patch's.
@@ -54,9 +58,10 @@ class Profile:
     """One wall line: rows in order along it, each summing one or more wall faces.
 
     kind: 'arc_length' (open chain), 'angle' (circle or body of revolution), 'signed_arc_length' (other
-    closed chain), 'axial_distance' (the inside of a duct of revolution). s [m] is the arc length of each row's
-    midpoint (for circles R times the angle in rad; for a duct the distance along the axis from its upstream
-    end); angle [deg] is set for 'angle' profiles only.
+    closed chain), 'axial_distance' (the inside of a duct of revolution), 'duct_distance' (any other duct). s [m]
+    is the arc length of each row's midpoint (for circles R times the angle in rad; for a duct of revolution
+    the distance along the axis from its upstream end, for another duct the distance along it from the inlet);
+    angle [deg] is set for 'angle' profiles only.
     """
 
     patch: str
@@ -67,6 +72,7 @@ class Profile:
     columns: dict = dataclass_field(default_factory=dict)   # 'area', 'stuck_mass', 'impacts', per-area values, ...
     length: float = 0.0                           # chain length [m] (circumference for closed chains)
     radius: float | None = None
+    row_width: float | None = None                # [m] rows of even width (a duct's distance), else per face
 
     def coordinate(self) -> np.ndarray:
         return self.angle if self.kind == "angle" else self.s
@@ -289,20 +295,51 @@ def _profiles_duct(dep, flow) -> list[Profile]:
     return out
 
 
-def wall_profiles(dep) -> list[Profile]:
-    """Profiles of every wall patch that is a line (2-D case), a body of revolution or the inside of a duct of
-    revolution (3-D); see the module."""
+def _profiles_duct_path(dep, boundary) -> list[Profile]:
+    """Each wall patch of a duct from an inlet to an outlet against the distance along it from the inlet
+    (``duct_path``), in even bins (200, or a fifth of the patch's faces on a coarse wall)."""
+    from .duct_path import duct_path_distance
+
+    found = duct_path_distance(dep, boundary)
+    if found is None:
+        return []
+    along, length = found
+    centres, _, areas = face_geometry(dep)
+    patch = np.asarray(dep.cell_data["patch"], np.int64) if "patch" in dep.cell_data else np.zeros(len(areas), int)
+    names = patch_names(dep)
+    out = []
+    for p in np.unique(patch):
+        faces = np.flatnonzero((patch == p) & np.isfinite(along))
+        if not len(faces):
+            continue
+        count = int(min(200, max(10, len(faces) // 5)))
+        edges = np.linspace(0.0, length, count + 1)
+        used, row_of = np.unique(np.clip(np.searchsorted(edges, along[faces], side="right") - 1, 0, count - 1),
+                                 return_inverse=True)
+        row = np.full(len(areas), -1)
+        row[faces] = row_of.ravel()
+        cols = _columns(dep, row, len(used), areas)
+        s = np.bincount(row_of.ravel(), weights=along[faces] * areas[faces]) / cols["area"]
+        out.append(Profile(names[p], 0, "duct_distance", s, None, cols, length, row_width=length / count))
+    return out
+
+
+def wall_profiles(dep, boundary=None) -> list[Profile]:
+    """Profiles of every wall patch that is a line (2-D case), a body of revolution, the inside of a duct of
+    revolution or (with the ``boundary`` surface, for its inlets and outlets) any other duct (3-D); see the
+    module."""
     axis = thin_axis(dep)
     flow = map_flow_direction(dep)
     if axis >= 0:
         return _profiles_2d(dep, axis, flow)
-    return _profiles_revolution(dep, flow) or _profiles_duct(dep, flow)
+    return _profiles_revolution(dep, flow) or _profiles_duct(dep, flow) or _profiles_duct_path(dep, boundary)
 
 
 def _x_label(kind: str, unit: str) -> str:
     return {"angle": "angle from the stagnation point [°]",
             "arc_length": f"arc length from the upstream end [{unit}]",
             "axial_distance": f"distance along the axis from the upstream end [{unit}]",
+            "duct_distance": f"distance along the duct from the inlet [{unit}]",
             "signed_arc_length": f"arc length from the stagnation point [{unit}]"}[kind]
 
 
@@ -344,7 +381,7 @@ def binned_profile(p: Profile, names, factor: float = 1.0):
         return None, {}
     lo, hi = (-180.0, 180.0) if p.kind == "angle" else (float(min(x.min(), 0.0)) if p.kind != "signed_arc_length"
                                                         else float(x.min()), float(x.max()))
-    if p.kind in ("arc_length", "axial_distance"):
+    if p.kind in ("arc_length", "axial_distance", "duct_distance"):
         hi = max(hi, p.length / factor)
     edges = np.linspace(lo, hi, count + 1) if hi > lo else np.array([lo, lo + 1.0])
     which = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, len(edges) - 2)
@@ -357,14 +394,15 @@ def binned_profile(p: Profile, names, factor: float = 1.0):
     return edges, out
 
 
-def plot_profiles(dep, path, field: str | None = None, csv_path=None) -> list[Profile]:
+def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=None) -> list[Profile]:
     """Deposit per area along each wall line (solid) and impacts per area (dashed, right axis); PNG at
     ``path`` and the data as ``deposition_profile.csv`` beside it (or at ``csv_path``).
 
     ``field``: default ``deposition_flux`` when the map has it, else ``stuck_mass_per_area``. Returns the
-    profiles; writes nothing when no wall is a line or a body of revolution.
+    profiles; writes nothing when no wall is a line, a body of revolution or a duct. ``boundary``: the run's
+    boundary surface (boundary.vtp), for the inlets and outlets of a duct.
     """
-    profiles = wall_profiles(dep)
+    profiles = wall_profiles(dep, boundary)
     if not profiles:
         return profiles
     field = field or ("deposition_flux" if "deposition_flux" in dep.cell_data else "stuck_mass_per_area")
@@ -375,7 +413,7 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None) -> list[Pr
     from matplotlib.lines import Line2D
 
     unit, factor = length_unit(max(p.length for p in profiles))
-    kinds = [k for k in ("angle", "arc_length", "signed_arc_length", "axial_distance")
+    kinds = [k for k in ("angle", "arc_length", "signed_arc_length", "axial_distance", "duct_distance")
              if any(p.kind == k for p in profiles)]
     # margins [in]: tick labels and titles left and right, the title on top, x label and legend under each
     fig, axes = new_figure(8.5, 4.3 * len(kinds), left=0.85, right=0.95, top=0.4, bottom=1.0, rows=len(kinds),
@@ -412,7 +450,10 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None) -> list[Pr
                     Line2D([], [], color="0.55" if len(these) == 1 else "k", lw=1.0, ls="--",
                            label=second.replace("_", " ") + " (right)")]
         if binned_walls:
-            handles.append(Line2D([], [], color="k", lw=0.8, alpha=0.35, label="per wall face"))
+            widths = {q.row_width for q in these}
+            row = ("per wall face" if widths == {None} else
+                   f"per {max(w for w in widths if w) / factor:.2g} {unit} of duct")
+            handles.append(Line2D([], [], color="k", lw=0.8, alpha=0.35, label=row))
             handles.append(Line2D([], [], color="k", lw=2.0, label=(
                 f"in {', '.join(str(b) for b, _ in binned_walls)} even bins "
                 f"({', '.join(f'{n:.2g}' for _, n in binned_walls)} stuck particles per bin)")))

@@ -1,0 +1,144 @@
+"""Distance along a duct from its inlet (coupling/pictures/duct_path.py), the coordinate of the deposition profile
+of 3-D ducts that are not of revolution: exact in a straight duct, the centreline's length in the OpenFOAM
+squareBend tutorial's bend (a mesh nobody here wrote), none for a body in the flow; and the profile picture."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+from coupling.pictures.duct_path import duct_path_distance
+from coupling.pictures.mapdata import INLET, OUTLET, WALL, face_geometry
+from coupling.pictures.profiles import plot_profiles, wall_profiles
+
+HOT = Path(__file__).resolve().parents[1] / "data" / "openfoam_squarebendhot"
+
+
+def grid(corner, du, dv, nu, nv):
+    """Quads of the parallelogram corner + [0, 1] du + [0, 1] dv, nu x nv of them: (points, faces)."""
+    u, v = np.meshgrid(np.linspace(0.0, 1.0, nu + 1), np.linspace(0.0, 1.0, nv + 1), indexing="ij")
+    pts = np.asarray(corner) + u.reshape(-1, 1) * np.asarray(du) + v.reshape(-1, 1) * np.asarray(dv)
+    idx = np.arange((nu + 1) * (nv + 1)).reshape(nu + 1, nv + 1)
+    quads = np.stack([idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]], axis=-1).reshape(-1, 4)
+    return pts, quads
+
+
+def surface(parts):
+    """PolyData of grids, duplicate points merged, with cell array 'part'."""
+    pts, faces, part, base = [], [], [], 0
+    for k, (p, q) in enumerate(parts):
+        pts.append(p)
+        faces.append(q + base)
+        part += [k] * len(q)
+        base += len(p)
+    flat = np.hstack([np.full((sum(len(f) for f in faces), 1), 4), np.vstack(faces)]).ravel()
+    s = pv.PolyData(np.vstack(pts), flat)
+    s.cell_data["part"] = np.array(part)
+    return s.clean()
+
+
+def straight_duct(length=2.0, side=0.2, n=5, m=40, jitter=0.0):
+    along = (length, 0, 0)
+    walls = [grid((0, 0, 0), along, (0, 0, side), m, n), grid((0, side, 0), along, (0, 0, side), m, n),
+             grid((0, 0, 0), along, (0, side, 0), m, n), grid((0, 0, side), along, (0, side, 0), m, n)]
+    ends = [grid((0, 0, 0), (0, side, 0), (0, 0, side), n, n), grid((length, 0, 0), (0, side, 0), (0, 0, side), n, n)]
+    boundary = surface(walls + ends)
+    if jitter:  # move the interior wall points along the duct (the rims stay where the inlet and outlet are)
+        rng = np.random.default_rng(4)
+        x = boundary.points[:, 0]
+        inner = (x > 1e-9) & (x < length - 1e-9)
+        boundary.points[inner, 0] += rng.uniform(-jitter, jitter, inner.sum()) * length / m
+    part = boundary.cell_data["part"]
+    boundary.cell_data["patch_type"] = np.where(part == 4, INLET, np.where(part == 5, OUTLET, WALL))
+    dep = boundary.extract_cells(np.flatnonzero(part < 4)).extract_surface(algorithm=None)
+    dep.cell_data["patch"] = np.zeros(dep.n_cells, int)
+    return dep, boundary
+
+
+@pytest.mark.parametrize("jitter", [0.0, 0.3])
+def test_straight_duct_distance_is_the_axial_coordinate(jitter):
+    """phi = x / L is harmonic on the four flat walls, the path is the axis: every face's distance is its x
+    (to round-off on a regular mesh; on the jittered one, faces 50 mm long moved by up to 15 mm, within
+    2.5 mm)."""
+    dep, boundary = straight_duct(jitter=jitter)
+    distance, length = duct_path_distance(dep, boundary)
+    x = face_geometry(dep)[0][:, 0]
+    assert length == pytest.approx(2.0, abs=1e-9 if not jitter else 2e-3)
+    np.testing.assert_allclose(distance, x, atol=1e-9 if not jitter else 2.5e-3)
+
+
+def test_a_wall_touching_no_inlet_is_not_a_duct():
+    dep, boundary = straight_duct()
+    boundary.cell_data["patch_type"] = np.where(boundary.cell_data["patch_type"] == INLET, WALL,
+                                                boundary.cell_data["patch_type"])
+    assert duct_path_distance(dep, boundary) is None
+    assert duct_path_distance(dep, None) is None
+
+
+@pytest.fixture(scope="module")
+def hot_run(tmp_path_factory):
+    """The squareBend tutorial (compressible, coarse test copy): a scene's deposition map and boundary."""
+    from coupling.run import run_scene
+    from coupling.scene import load_scene
+
+    out = tmp_path_factory.mktemp("hot")
+    path = out / "scene.toml"
+    path.write_text(f"""
+[flow]
+file = "{HOT}"
+density = "rho"
+viscosity = {{ law = "sutherland" }}
+[boundaries]
+walls = ["walls"]
+outlets = ["outlet"]
+inlets = ["inlet"]
+[particles]
+material = "quartz"
+diameters = [5e-6, 10e-6]
+count = 30
+injection = {{ patch = "inlet" }}
+[wall]
+model = "stick"
+[numerics]
+max_time = 0.05
+[output]
+directory = "{out / 'run'}"
+picture = false
+""")
+    run_scene(load_scene(path), progress=None)
+    return pv.read(out / "run" / "deposition.vtp"), pv.read(out / "run" / "boundary.vtp"), out
+
+
+def test_squarebend_distance_follows_the_centreline(hot_run):
+    """The tutorial's duct: a 50 mm inlet leg, a 180-degree bend of centreline radius 50 mm (inner 25, outer 75)
+    and a 500 mm outlet leg, 707.1 mm along the centreline. The path's length is that within 1 %; every face's
+    distance is its centreline distance within one face (the coarse copy's faces are 10 mm along the duct; on
+    the tutorial's own mesh, 2.5 mm faces, the largest error was 6.9 mm and the 95th percentile 3.6 mm)."""
+    dep, boundary, _ = hot_run
+    distance, length = duct_path_distance(dep, boundary)
+    assert np.isfinite(distance).all()
+    assert length == pytest.approx(0.05 + 0.05 * np.pi + 0.5, rel=0.01)
+    c = face_geometry(dep)[0]
+    bend = c[:, 0] > 0
+    angle = np.arctan2(c[:, 1], c[:, 0])  # +90 deg at the bend's entry, -90 at its exit
+    expected = np.where(bend, 0.05 + 0.05 * (np.pi / 2 - angle),
+                        np.where(c[:, 1] > 0, 0.05 + c[:, 0], 0.05 + 0.05 * np.pi - c[:, 0]))
+    assert np.abs(distance - expected).max() < 0.0101
+
+
+def test_profile_along_the_duct(hot_run):
+    """deposition_profile.png/.csv along the duct; its rows' areas add up to the wall's; every stuck particle is
+    in a row."""
+    import csv
+
+    dep, boundary, out = hot_run
+    profiles = plot_profiles(dep, out / "profile.png", boundary=boundary)
+    assert [p.kind for p in profiles] == ["duct_distance"]
+    p = profiles[0]
+    assert p.columns["area"].sum() == pytest.approx(np.asarray(dep.cell_data["area"]).sum(), rel=1e-12)
+    assert p.columns["stuck"].sum() == np.asarray(dep.cell_data["stuck"]).sum() > 0
+    assert (out / "profile.png").stat().st_size > 10_000
+    rows = list(csv.DictReader((out / "deposition_profile.csv").open()))
+    assert {r["kind"] for r in rows} == {"duct_distance"} and len(rows) == len(p.s)
+    assert wall_profiles(dep) == []  # without the boundary surface: no inlet or outlet known, no duct profile
