@@ -16,6 +16,7 @@ cp "$out/pitzDaily/deposition_profile.png" $here/pitzDaily_profile.png
 [ -d cases/openfoam_tutorials/run/squareBend ] || cases/openfoam_tutorials/make_flows.sh squareBend
 bouncestick run cases/openfoam_tutorials/squareBend_case.toml --output "$out/squareBend" --quiet
 cp "$out/squareBend/deposition.png" $here/squareBend_deposition.png
+cp "$out/squareBend/deposition_profile.png" $here/squareBend_profile.png
 bouncestick show "$out/squareBend" --field impacts --screenshot $here/squareBend_impacts.png
 [ -d cases/openfoam_tutorials/run/pipeCyclic ] || cases/openfoam_tutorials/make_flows.sh pipeCyclic
 bouncestick run cases/openfoam_tutorials/pipeCyclic_case.toml --output "$out/pipeCyclic" --quiet
