@@ -45,6 +45,42 @@ def channel_scene(file=None, **keys) -> str:
     return text
 
 
+HOT_BEND = Path(__file__).resolve().parents[1] / "data" / "openfoam_squarebendhot"
+
+_HOT_BEND_SCENE = """
+[flow]
+file = "{file}"
+density = "rho"
+viscosity = {{ law = "sutherland" }}
+[boundaries]
+walls = ["walls"]
+outlets = ["outlet"]
+inlets = ["inlet"]
+[particles]
+material = "quartz"
+diameters = [1e-6, 2e-6, 20e-6]
+count = 20
+injection = {{ patch = "inlet" }}
+[wall]
+model = "stick"
+[numerics]
+max_time = 0.05
+[output]
+directory = "{output}"
+picture = false
+"""
+
+
+def hot_bend_scene(output, file=None, **keys) -> str:
+    """Quartz in the compressible squareBend tutorial's hot air (tests/data/openfoam_squarebendhot, its case
+    folder unless ``file``), density = "rho" and Sutherland's viscosity from the case, onto stick walls; ``keys``
+    replace the viscosity, diameters or count lines."""
+    text = _HOT_BEND_SCENE.format(file=file or HOT_BEND.as_posix(), output=Path(output).as_posix())
+    for key, value in keys.items():
+        text = re.sub(rf"^{key} = .*$", f"{key} = {value}", text, count=1, flags=re.M)
+    return text
+
+
 def sigint_as_on_a_terminal() -> None:
     """preexec_fn of a run that the test stops with SIGINT: Ctrl-C's default disposition in the child. A shell
     starts background jobs (``cmd &``, nohup, some CI runners) with SIGINT ignored, and the child inherits that:

@@ -3,41 +3,21 @@
 viscosity from the case's constant/thermophysicalProperties."""
 
 import json
-from pathlib import Path
 
 import pytest
 
 from coupling.run import run_scene
 from coupling.scene import load_scene
 
-CASE = Path(__file__).resolve().parents[1] / "data" / "openfoam_squarebendhot"
+from .conftest import HOT_BEND as CASE
+from .conftest import hot_bend_scene
+
 EXPORT = CASE / "VTK" / "openfoam_squarebendhot_129.vtm"
 
 
 def scene(tmp_path, flow, viscosity, name):
     path = tmp_path / f"{name}.toml"
-    path.write_text(f"""
-[flow]
-file = "{flow}"
-density = "rho"
-viscosity = {viscosity}
-[boundaries]
-walls = ["walls"]
-outlets = ["outlet"]
-inlets = ["inlet"]
-[particles]
-material = "quartz"
-diameters = [1e-6, 2e-6, 20e-6]
-count = 20
-injection = {{ patch = "inlet" }}
-[wall]
-model = "stick"
-[numerics]
-max_time = 0.05
-[output]
-directory = "{tmp_path / name}"
-picture = false
-""")
+    path.write_text(hot_bend_scene(tmp_path / name, flow.as_posix(), viscosity=viscosity))
     return path
 
 

@@ -2,8 +2,6 @@
 of 3-D ducts that are not of revolution: exact in a straight duct, the centreline's length in the OpenFOAM
 squareBend tutorial's bend (a mesh nobody here wrote), none for a body in the flow; and the profile picture."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 import pyvista as pv
@@ -12,7 +10,7 @@ from coupling.pictures.duct_path import duct_path_distance
 from coupling.pictures.mapdata import INLET, OUTLET, WALL, face_geometry
 from coupling.pictures.profiles import plot_profiles, wall_profiles
 
-HOT = Path(__file__).resolve().parents[1] / "data" / "openfoam_squarebendhot"
+from .conftest import hot_bend_scene
 
 
 def grid(corner, du, dv, nu, nv):
@@ -84,28 +82,7 @@ def hot_run(tmp_path_factory):
 
     out = tmp_path_factory.mktemp("hot")
     path = out / "scene.toml"
-    path.write_text(f"""
-[flow]
-file = "{HOT}"
-density = "rho"
-viscosity = {{ law = "sutherland" }}
-[boundaries]
-walls = ["walls"]
-outlets = ["outlet"]
-inlets = ["inlet"]
-[particles]
-material = "quartz"
-diameters = [5e-6, 10e-6]
-count = 30
-injection = {{ patch = "inlet" }}
-[wall]
-model = "stick"
-[numerics]
-max_time = 0.05
-[output]
-directory = "{out / 'run'}"
-picture = false
-""")
+    path.write_text(hot_bend_scene(out / "run", diameters="[5e-6, 10e-6]", count=30))
     run_scene(load_scene(path), progress=None)
     return pv.read(out / "run" / "deposition.vtp"), pv.read(out / "run" / "boundary.vtp"), out
 
