@@ -44,7 +44,6 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -52,7 +51,15 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from foam_lagrangian import foam, of_env, stuck_per_diameter, write_cloud, write_constant, write_system  # noqa: E402
+from foam_lagrangian import (  # noqa: E402
+    foam,
+    of_env,
+    stuck_per_diameter,
+    timed_process,
+    write_cloud,
+    write_constant,
+    write_system,
+)
 
 CASE = ROOT / "cases" / "cylinder_crossflow"
 DIAMETERS = (2e-6, 3e-6, 5e-6, 10e-6)
@@ -158,27 +165,6 @@ max_steps = 1000000
 directory = "{out_dir}"
 picture = false
 """
-
-
-def timed_process(cmd, env, marks=()):
-    """Run cmd; returns (wall seconds, peak RSS MB, {mark: seconds after start of the first line containing it},
-    stdout text); the CPU seconds (user + system, all threads) in timed_process.cpu."""
-    t0 = time.perf_counter()
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, bufsize=1)
-    seen, lines = {}, []
-    for line in p.stdout:
-        lines.append(line)
-        for m in marks:
-            if m not in seen and line.startswith(m):
-                seen[m] = time.perf_counter() - t0
-    _, status, usage = os.wait4(p.pid, 0)
-    wall = time.perf_counter() - t0
-    timed_process.cpu = usage.ru_utime + usage.ru_stime
-    p.returncode = os.waitstatus_to_exitcode(status)
-    text = "".join(lines)
-    if p.returncode:
-        sys.exit(f"{cmd[0]} failed ({p.returncode}):\n{text[-4000:]}")
-    return wall, usage.ru_maxrss / 1024.0, seen, text
 
 
 def run_openfoam(case: Path):

@@ -6,6 +6,11 @@ read back from patchPostProcessing."""
 from __future__ import annotations
 
 import os
+import re
+import shutil
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +34,40 @@ def of_env():
     env = dict(os.environ)
     env.setdefault("WM_PROJECT_DIR", "/usr/share/openfoam")
     return env
+
+
+def timed_process(cmd, env, marks=()):
+    """Run cmd; returns (wall seconds, peak RSS MB, {mark: seconds after start of the first line containing it},
+    stdout text); the CPU seconds (user + system, all threads) in timed_process.cpu."""
+    t0 = time.perf_counter()
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, bufsize=1)
+    seen, lines = {}, []
+    for line in p.stdout:
+        lines.append(line)
+        for m in marks:
+            if m not in seen and line.startswith(m):
+                seen[m] = time.perf_counter() - t0
+    _, status, usage = os.wait4(p.pid, 0)
+    wall = time.perf_counter() - t0
+    timed_process.cpu = usage.ru_utime + usage.ru_stime
+    p.returncode = os.waitstatus_to_exitcode(status)
+    text = "".join(lines)
+    if p.returncode:
+        sys.exit(f"{cmd[0]} failed ({p.returncode}):\n{text[-4000:]}")
+    return wall, usage.ru_maxrss / 1024.0, seen, text
+
+
+def copy_frozen_flow(flow: Path, case: Path) -> None:
+    """A fresh ``case`` with the mesh (constant/polyMesh) and the latest velocity (as 0/U) of the OpenFOAM case
+    ``flow``: the frozen field a one-way parcel run reads."""
+    if case.exists():
+        shutil.rmtree(case)
+    (case / "constant").mkdir(parents=True)
+    shutil.copytree(flow / "constant" / "polyMesh", case / "constant" / "polyMesh")
+    times = sorted((d for d in flow.iterdir() if d.is_dir() and re.fullmatch(r"[0-9.]+", d.name)),
+                   key=lambda d: float(d.name))
+    (case / "0").mkdir()
+    shutil.copy(times[-1] / "U", case / "0" / "U")
 
 
 def write_system(case: Path, end_time: float, delta_t: float) -> None:

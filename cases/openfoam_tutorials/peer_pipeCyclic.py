@@ -20,7 +20,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import shutil
 import subprocess
 import sys
@@ -38,7 +37,14 @@ RHO_P = 2650.0
 END_TIME = 40.0
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from foam_lagrangian import of_env, stuck_per_diameter, write_cloud, write_constant, write_system  # noqa: E402
+from foam_lagrangian import (  # noqa: E402
+    copy_frozen_flow,
+    of_env,
+    stuck_per_diameter,
+    write_cloud,
+    write_constant,
+    write_system,
+)
 
 
 def starts(count, seed):
@@ -49,14 +55,7 @@ def starts(count, seed):
 
 
 def write_openfoam(case: Path, points):
-    if case.exists():
-        shutil.rmtree(case)
-    (case / "constant").mkdir(parents=True)
-    shutil.copytree(FLOW / "constant" / "polyMesh", case / "constant" / "polyMesh")
-    times = sorted((d for d in FLOW.iterdir() if d.is_dir() and re.fullmatch(r"[0-9.]+", d.name)),
-                   key=lambda d: float(d.name))
-    (case / "0").mkdir()
-    shutil.copy(times[-1] / "U", case / "0" / "U")
+    copy_frozen_flow(FLOW, case)
     write_system(case, END_TIME, 0.1)
     write_constant(case, 1000.0, 1e-6)  # water, the tutorial's nu
     write_cloud(case, DIAMETERS, points, (1.0, 0.0, 0.0), RHO_P, """            walls { type stick; }

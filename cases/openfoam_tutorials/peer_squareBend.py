@@ -1,0 +1,146 @@
+"""Against the peer on a 3-D hex tutorial mesh: OpenFOAM's icoUncoupledKinematicParcelFoam and ``bouncestick run``
+on the squareBend tutorial's flow (112 000 hexahedra), the same parcels, alternating, whole process: wall time and
+peak memory of each, and where the parcels end.
+
+    cases/openfoam_tutorials/make_flows.sh squareBend        # run/squareBend (once)
+    python cases/openfoam_tutorials/peer_squareBend.py [--count 200] [--rounds 2] [--workdir DIR]
+
+Both codes track quartz (2650 kg/m3) of 1, 10 and 50 um, `count` of each, started at the same random points just
+inside the inlet (x = -49 mm, 30 <= y <= 70 mm, |z| <= 20 mm) at (10, 0, 0) m/s, for 0.2 s, in the frozen converged
+field (air: rho 1.2 kg/m3, nu 1.5e-5 m2/s): sphereDrag (OpenFOAM) / schiller_naumann (ours), no gravity,
+analytical integration with u frozen over a step, maxCo / courant 0.3, cellPoint interpolation (ours from the
+case folder); walls stick, inlet and outlet let parcels escape. Our peak memory is that of a cloud that crosses
+the whole mesh: every tet record it enters is paged in (12 tets per hexahedron, 256 bytes each: 344 MB for
+this mesh; docs/tracking.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+FLOW = HERE / "run" / "squareBend"
+DIAMETERS = (1e-6, 10e-6, 50e-6)
+END_TIME = 0.2
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from foam_lagrangian import (  # noqa: E402
+    copy_frozen_flow,
+    of_env,
+    stuck_per_diameter,
+    timed_process,
+    write_cloud,
+    write_constant,
+    write_system,
+)
+
+
+def starts(count, seed):
+    rng = np.random.default_rng(seed)
+    return np.column_stack([np.full(count, -0.049), rng.uniform(0.03, 0.07, count), rng.uniform(-0.02, 0.02, count)])
+
+
+def write_openfoam(case: Path, points):
+    copy_frozen_flow(FLOW, case)
+    write_system(case, END_TIME, 1e-4)
+    write_constant(case, 1.2, 1.5e-5)
+    write_cloud(case, DIAMETERS, points, (10.0, 0.0, 0.0), 2650.0, """            walls { type stick; }
+            "(inlet|outlet)" { type escape; }""", "walls")
+
+
+def openfoam_fates(log: str, stuck) -> dict:
+    """stuck / escaped / active from the log's last cloud report (active = parcels in the system not stuck)."""
+    in_system = int(re.findall(r"Current number of parcels\s*=\s*(\d+)", log)[-1])
+    escaped = int(re.findall(r"Parcel fate: system.*?\n\s*-\s*escape\s*=\s*(\d+)", log, flags=re.S)[-1])
+    return {"stuck": int(np.sum(stuck)), "escaped": escaped, "active": in_system - int(np.sum(stuck))}
+
+
+def scene_text(points_file, count, out_dir):
+    return f"""[flow]
+file = "{FLOW}"
+velocity = "U"
+density = 1.2
+viscosity = 1.8e-5
+[boundaries]
+walls = ["walls"]
+outlets = ["outlet"]
+inlets = ["inlet"]
+[particles]
+material = "quartz"
+diameters = [{", ".join(repr(d) for d in DIAMETERS)}]
+count = {count}
+injection = {{ points_file = "{points_file}" }}
+velocity = [10.0, 0.0, 0.0]
+[physics]
+drag = "schiller_naumann"
+slip_correction = false
+[wall]
+model = "stick"
+[numerics]
+max_time = {END_TIME}
+courant = 0.3
+integrator = "analytic"
+max_steps = 10000000
+[output]
+directory = "{out_dir}"
+picture = false
+"""
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--count", type=int, default=200, help="parcels per diameter (default 200)")
+    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--workdir", help="keep the cases here (default: a temporary folder, removed)")
+    args = ap.parse_args(argv)
+    if not (FLOW / "constant" / "polyMesh").is_dir():
+        sys.exit(f"{FLOW} not found: run cases/openfoam_tutorials/make_flows.sh squareBend first")
+    if shutil.which("icoUncoupledKinematicParcelFoam") is None:
+        sys.exit("icoUncoupledKinematicParcelFoam not found (apt-get install -y openfoam)")
+    work = Path(args.workdir or tempfile.mkdtemp(prefix="peer_squareBend_"))
+    work.mkdir(parents=True, exist_ok=True)
+    pts = starts(args.count, args.seed)
+    np.savetxt(work / "starts.csv", pts, delimiter=",", header="x,y,z", comments="")
+    scene = work / "scene.toml"
+    scene.write_text(scene_text(work / "starts.csv", args.count, work / "results"))
+    ours = [sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--quiet"]
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    timed_process(ours, env)  # warm-up: kernels, the prepared mesh in the cache
+    rows = {"openfoam": [], "bouncestick": []}
+    for r in range(args.rounds):
+        for who in (("openfoam", "bouncestick") if r % 2 == 0 else ("bouncestick", "openfoam")):
+            if who == "openfoam":
+                write_openfoam(work / "openfoam", pts)
+                wall, rss, _, log = timed_process(["icoUncoupledKinematicParcelFoam", "-case", str(work / "openfoam")],
+                                                  of_env())
+                stuck = stuck_per_diameter(work / "openfoam", DIAMETERS)
+                fates = openfoam_fates(log, stuck)
+            else:
+                wall, rss, _, _ = timed_process(ours, env)
+                summary = json.loads((work / "results" / "summary.json").read_text())
+                stuck = np.array([row["stuck"] for row in summary["per_diameter"]])
+                fates = {k: summary["fates"][k] for k in ("stuck", "escaped", "active", "lost")}
+            rows[who].append((wall, rss))
+            print(f"round {r + 1}, {who:11s}: whole process {wall:6.2f} s, peak RSS {rss:5.0f} MB, stuck per "
+                  f"diameter {stuck.tolist()}, fates {fates}", flush=True)
+    time_ratio = [a[0] / b[0] for a, b in zip(rows["openfoam"], rows["bouncestick"], strict=True)]
+    rss_ratio = [b[1] / a[1] for a, b in zip(rows["openfoam"], rows["bouncestick"], strict=True)]
+    print("whole process OpenFOAM / bouncestick per round: " + ", ".join(f"{x:.2f}" for x in time_ratio))
+    print("peak RSS bouncestick / OpenFOAM per round: " + ", ".join(f"{x:.2f}" for x in rss_ratio))
+    if not args.workdir:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
