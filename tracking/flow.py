@@ -251,7 +251,7 @@ class FlowField:
         self.gas_notes = []  # how density and viscosity were obtained, where not plainly given (the run prints them)
         cols = []
         for key, val, unit in (("density", density, "kg/m3"), ("viscosity", viscosity, "Pa s")):
-            if isinstance(val, Sutherland):
+            if isinstance(val, Sutherland) and key == "viscosity":
                 cols.append(self._sutherland(val))
                 setattr(self, key, len(cols) - 1)
             elif isinstance(val, str):
@@ -594,8 +594,9 @@ class FlowField:
             return cls.from_openfoam(path, velocity=velocity, density=density, viscosity=viscosity,
                                      cell_data_to_points=cell_data_to_points, time=time, patch_files=patch_files,
                                      cache=cache)
-        if isinstance(viscosity, Sutherland) and viscosity.As is None and case_of_export(path):
-            viscosity = viscosity.for_case(case_of_export(path))  # a foamToVTK export inside its case folder
+        case_dir = case_of_export(path) if isinstance(viscosity, Sutherland) and viscosity.As is None else None
+        if case_dir:
+            viscosity = viscosity.for_case(case_dir)  # a foamToVTK export inside its case folder
         fields = dict(velocity=velocity, density=density, viscosity=viscosity, cell_data_to_points=cell_data_to_points)
         multiblock = path.lower().endswith((".vtm", ".vtmb"))
         options = {"reader": "multiblock" if multiblock else "volume", "patch_array": patch_array}
