@@ -13,8 +13,7 @@ outer radius r_i and r_o that path runs at the mean radius (r_i + r_o)/2, the du
 distance is that of the plane across the path, normal to its tangent, through the face, at the path's vertex
 nearest the face among those whose phi lies within PHI_WINDOW of the face's (so a U-bend's legs, side by side,
 are never confused): a station is then a plane across the duct, not a level set, which near a bend leans (the
-outer wall lags). Faces in parts of the wall that touch neither rim
-(a strut inside the duct) get no distance.
+outer wall lags). Faces in parts of the wall that touch neither rim (a strut inside the duct) get no distance.
 """
 
 from __future__ import annotations
