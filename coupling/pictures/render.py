@@ -6,8 +6,10 @@ an arrow labelled "flow" upstream of the wall, axes labelled in a unit that read
 and a colour bar titled with the quantity and its unit. The colour scale is logarithmic when the positive
 values span more than two decades (deposits usually do: a stagnation line and a few stray particles).
 
-The camera (``view.choose_view``) looks at the deposit from the fluid side; it depends on the deposit alone,
-not on the field shown, so every field of a run is drawn from the same place.
+The camera (``view.choose_view``) looks at the deposit from the fluid side, at the most area of faces with a
+deposit (their presence, not their mass); it depends on the deposit alone, not on the field shown, so every field
+of a run is drawn from the same place. A sparse deposit whose faces would be specks is drawn in patches
+(``patches``).
 
 2-D cases (a one-cell-thick mesh, ``thin_axis`` >= 0): the wall is a ribbon one cell thick. Seen from any
 side of the ribbon, half of a cylinder's wall is hidden behind the other half; stretching the thickness does
@@ -42,6 +44,7 @@ from .mapdata import (
     thin_axis,
 )
 from .overview import MAIN_VIEW_CENTRE, MAIN_VIEW_WIDTH, add_overview, outside_note
+from .patches import speck_patches
 from .view import choose_view
 
 NO_DEPOSIT = "#d9d9d9"       # light grey: wall faces where the field is zero
@@ -51,6 +54,8 @@ SNAP_DEG = 20.0              # a 2-D section whose flow is this close to a coord
 FLOW_ARROW = "#2b6cb0"
 LOG_DECADES = 2.0            # auto log scale beyond this many decades of positive values
 BAND_PIXELS = 12             # 2-D: width of the wall band in the picture
+# fields that are per unit area: a patch shows their area-weighted mean (counts and masses are not drawn in patches)
+PER_AREA_FIELDS = ("stuck_mass_per_area", "deposition_flux", "impacts_per_area", "impact_rate_per_area")
 
 
 def _colormap():
@@ -248,11 +253,14 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     direction, up = _view(dep, axis, flow)
     positive = np.isfinite(values) & (values > 0)
     wall.cell_data["value"] = np.where(positive, values, np.nan)
-    centres, _, areas = face_geometry(dep)
+    centres, normals, areas = face_geometry(dep)
     focus = _focus_box(wall, np.where(positive, values, 0.0) * areas, every_deposit=axis >= 0)
     shown = centres / factor
     plane = [i for i in range(3) if i != axis]  # a 2-D section's band lies on its lower plane: test in-plane
     outside = positive & ~np.all((shown[:, plane] >= focus[plane, 0]) & (shown[:, plane] <= focus[plane, 1]), axis=1)
+    if axis < 0 and field in PER_AREA_FIELDS and positive.any():
+        values, positive = _patched(wall, values, positive, focus, outside, shown, normals, areas / factor**2,
+                                    flow, direction, up, window_size, unit, notes)
     whole = wall
     if not np.allclose(focus, np.array(wall.bounds).reshape(3, 2)):
         # walls outside the box would come between the camera and the deposit, or fill the picture's edges
@@ -317,6 +325,31 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     plotter.screenshot(str(path))
     plotter.close()
     return path
+
+
+def _patched(wall, values, positive, focus, outside, shown, normals, areas, flow, direction, up, window_size, unit,
+             notes):
+    """3-D: a sparse deposit drawn in patches instead of specks (``patches``), at the scale the camera will
+    have (the corners ``render_map`` fits: the focus box, its axes and the flow arrow); updates the wall's
+    'value' array and the notes. Returns (values, positive), as drawn."""
+    corners = _corners(focus)
+    size = float(np.ptp(corners, axis=0).max())
+    corners = np.concatenate([corners, _corners(_axis_box(focus)[0])])
+    if flow is not None:
+        tail, length = _arrow_place(flow, corners, up, size)
+        corners = np.concatenate([corners, [tail, tail + length * flow, tail + 0.1 * size * up]])
+    width = MAIN_VIEW_WIDTH if outside.any() else 0.85
+    height = _fit_height(corners, direction, up, False, window_size[0] / window_size[1], width)
+    inside = ~np.any((shown < focus[:, 0] - 1e-9) | (shown > focus[:, 1] + 1e-9), axis=1)
+    patched = speck_patches(shown[inside], normals[inside], areas[inside], values[inside], window_size[1] / height)
+    if patched is None:
+        return values, positive
+    values = np.full(len(values), np.nan)
+    values[inside], side = patched
+    positive = np.isfinite(values) & (values > 0)
+    wall.cell_data["value"] = values  # the whole wall's faces, before the zoom cuts it
+    notes.append(f"sparse deposit: each face shows the mean over its {side:.2g} {unit} patch of wall")
+    return values, positive
 
 
 def _plotter(pv, off_screen: bool, window_size):
@@ -387,6 +420,8 @@ def _view(dep, axis: int, flow):
         return direction, up
     centres, normals, areas = face_geometry(dep)
     deposit = field_values(dep, "stuck_mass_per_area") if "stuck_mass" in dep.cell_data else None
+    if deposit is not None:  # the wall that shows the most faces with a deposit, not the heaviest few grains
+        deposit = (np.nan_to_num(deposit) > 0).astype(float)
     return choose_view(centres, normals, areas, deposit, np.asarray(dep.points),
                        prefer=None if flow is None else -flow, flow=flow)
 
@@ -395,21 +430,35 @@ def _corners(bounds: np.ndarray) -> np.ndarray:
     return np.array([[bounds[0, i], bounds[1, j], bounds[2, k]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
 
 
-def _flow_arrow(pv, plotter, flow, corners, up, size) -> np.ndarray:
-    """An arrow along the mean inlet flow, above the wall on the screen from its upstream end, labelled
-    'flow'. Returns its tail and head (for the camera to fit)."""
+def _arrow_place(flow, corners, up, size):
+    """(tail, length) of the flow arrow: above the wall on the screen, from its upstream end."""
     length = 0.2 * size
     centre = corners.mean(axis=0)
     upstream = (corners - centre) @ flow
     above = (corners - centre) @ up
     lift = above.max() + 0.1 * size - min(0.0, length * (flow @ up))  # the whole arrow above the wall
-    tail = centre + flow * upstream.min() + up * lift
+    return centre + flow * upstream.min() + up * lift, length
+
+
+def _flow_arrow(pv, plotter, flow, corners, up, size) -> np.ndarray:
+    """An arrow along the mean inlet flow, above the wall on the screen from its upstream end, labelled
+    'flow'. Returns its tail and head (for the camera to fit)."""
+    tail, length = _arrow_place(flow, corners, up, size)
     plotter.add_mesh(pv.Arrow(start=tail, direction=flow, scale=length, tip_length=0.3, tip_radius=0.1,
                               shaft_radius=0.035), color=FLOW_ARROW)
     plotter.add_point_labels(np.array([tail + 0.5 * length * flow + 0.04 * size * up]), ["flow"], font_size=16,
                              bold=True, text_color=FLOW_ARROW, shape=None, show_points=False, always_visible=True,
                              justification_horizontal="center", justification_vertical="bottom")
     return np.array([tail, tail + length * flow, tail + 0.1 * size * up])
+
+
+def _fit_height(corners, direction, up, parallel: bool, aspect: float, width: float = 0.85) -> float:
+    """The picture's height in display length units that ``_fit_camera`` gives these corners."""
+    rel = corners - 0.5 * (corners.min(axis=0) + corners.max(axis=0))
+    # in perspective the near corners (and their axis labels) come out larger than the focal-plane fit:
+    # a narrower band keeps them clear of the colour bar below and the title above
+    band = 0.62 if parallel else 0.5
+    return max(np.ptp(rel @ up) / band, np.ptp(rel @ np.cross(up, direction)) / (width * aspect))
 
 
 def _fit_camera(plotter, corners, direction, up, parallel: bool, aspect: float, width: float = 0.85,
@@ -421,10 +470,8 @@ def _fit_camera(plotter, corners, direction, up, parallel: bool, aspect: float, 
     right = np.cross(up, direction)  # screen right: the camera looks along -direction
     centre = 0.5 * (corners.min(axis=0) + corners.max(axis=0))
     rel = corners - centre
-    # in perspective the near corners (and their axis labels) come out larger than the focal-plane fit:
-    # a narrower band keeps them clear of the colour bar below and the title above
-    band, middle = (0.62, 0.56) if parallel else (0.5, 0.6)
-    half_height = max(np.ptp(rel @ up) / band, np.ptp(rel @ right) / (width * aspect)) / 2.0
+    middle = 0.56 if parallel else 0.6
+    half_height = _fit_height(corners, direction, up, parallel, aspect, width) / 2.0
     # the band's middle, as fractions of the height and width
     focal = centre - up * (2.0 * half_height * (middle - 0.5)) - right * (2.0 * half_height * aspect * (middle_x - 0.5))
     camera = plotter.camera

@@ -1,0 +1,74 @@
+"""A sparse deposit on a large 3-D wall is drawn in patches, not specks (coupling/pictures/patches.py): the rule
+and its arithmetic, and the picture of the hot squareBend tutorial's duct."""
+
+import numpy as np
+import pytest
+
+from coupling.pictures.patches import PATCH_PX, SPECK_PX, speck_patches
+
+
+def plate(n=40, size=1.0):
+    """n x n faces of a unit plate z = 0 facing +z, and the floor of a second one facing -z at the same place."""
+    g = (np.arange(n) + 0.5) * size / n
+    x, y = np.meshgrid(g, g, indexing="ij")
+    centres = np.column_stack([x.ravel(), y.ravel(), np.zeros(n * n)])
+    return centres, np.tile([0.0, 0.0, 1.0], (n * n, 1)), np.full(n * n, (size / n) ** 2)
+
+
+def test_large_faces_are_drawn_as_they_are():
+    centres, normals, areas = plate()
+    values = np.zeros(len(areas))
+    values[7] = 1.0
+    px = 1.01 * SPECK_PX * 40  # each face a little over SPECK_PX wide
+    assert speck_patches(centres, normals, areas, values, px) is None
+
+
+def test_specks_become_patches_that_keep_the_mass():
+    """Faces 2 px wide, patches of PATCH_PX: each face shows its patch's area-weighted mean; the mass over the
+    patched faces (value x area) is the mass that stuck; patches without a deposit stay 'no deposit'."""
+    centres, normals, areas = plate()
+    values = np.zeros(len(areas))
+    rng = np.random.default_rng(2)
+    hit = rng.choice(len(areas), 25, replace=False)
+    values[hit] = rng.uniform(1.0, 5.0, 25)
+    px = 2.0 * 40  # 2 px per face
+    out, side = speck_patches(centres, normals, areas, values, px)
+    assert side == pytest.approx(PATCH_PX / px)
+    shown = np.isfinite(out)
+    assert np.nansum(out * areas) == pytest.approx(np.sum(values * areas), rel=1e-12)
+    assert shown[hit].all() and 25 < shown.sum() < len(areas)
+    for f in hit:  # a patch: the faces in the same cube
+        same = np.all(np.floor(centres / side) == np.floor(centres[f] / side), axis=1)
+        assert np.allclose(out[same], np.sum(values[same] * areas[same]) / np.sum(areas[same]))
+
+
+def test_walls_meeting_at_an_edge_stay_apart():
+    """Two faces in one cube, one facing +z (the deposit) and one facing +y (none): the +y face stays empty."""
+    centres = np.array([[0.1, 0.1, 0.0], [0.1, 0.0, 0.1]])
+    normals = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
+    areas = np.full(2, 1e-4)
+    out, _ = speck_patches(centres, normals, areas, np.array([1.0, 0.0]), 100.0)  # faces 1 px, cube 0.12
+    assert out[0] == pytest.approx(1.0) and np.isnan(out[1])
+
+
+def test_a_long_duct_with_a_few_stuck_particles_is_drawn_in_patches(tmp_path, monkeypatch):
+    """A 2 m duct of 5 mm faces drawn whole (~1.5 px per face) with 30 stuck faces: render_map draws patches
+    (the picture's notes say so) and the picture has colour."""
+    import coupling.pictures.render as render
+
+    from .test_duct_path import straight_duct
+    from .test_pictures import colours_in
+
+    dep, boundary = straight_duct(length=2.0, side=0.2, n=40, m=400)
+    area = np.asarray(dep.compute_cell_sizes()["Area"])
+    mass = np.zeros(dep.n_cells)
+    mass[np.random.default_rng(1).choice(dep.n_cells, 30, replace=False)] = 1e-9
+    dep.cell_data["area"], dep.cell_data["stuck_mass"] = area, mass
+    dep.cell_data["stuck"] = (mass > 0).astype(int)
+    dep.field_data["thin_axis"] = np.array([-1])
+    used = []
+    real = render.speck_patches
+    monkeypatch.setattr(render, "speck_patches", lambda *a: used.append(real(*a)) or used[-1])
+    render.render_map(dep, tmp_path / "map.png", boundary=boundary)
+    assert used and used[0] is not None
+    assert colours_in(tmp_path / "map.png") > 50
