@@ -6,8 +6,9 @@ visible area
 
     S(v) = sum_f w_f A_f max(0, n_f . v)
 
-with w_f the deposit per area (so w_f A_f is the mass on the face); where nothing is deposited, w_f = 1 and
-the view shows the wall geometry. S is searched over the weighted mean normal, a preferred direction (the
+with w_f a weight per area: the deposit per area makes w_f A_f the mass on the face; the map passes 1 on each
+face with a deposit and 0 elsewhere (``render._view``: the most coloured wall, not the heaviest grains); where
+nothing is deposited, w_f = 1 and the view shows the wall geometry. S is searched over the weighted mean normal, a preferred direction (the
 upstream side), and a Fibonacci sphere of a few hundred directions. Directions within 2 % of the best are
 ties; among them the one nearest the preferred direction, tipped a little toward up, wins (a full cylinder
 with nothing on it is seen from upstream and above, not from a random side or from below). The winner is
