@@ -21,8 +21,12 @@ def test_chung_ooi_tests_4_to_6(tmp_path):
         # the sliding branches are the rigid-body Coulomb impulse: both laws on the reference
         x, y = ref["test4_cor_t", "al_oxide"]
         np.testing.assert_allclose(pred["test4_cor_t", "al_oxide"][law][x >= 40], y[x >= 40], atol=0.01)
+        # test 5 (steel, mu = 0.3, e = 1), gross sliding: V_s3 = V_s0 - (7/2) mu (1 + e) V_n0 for a solid sphere, so
+        # V_s3 / (mu V_n3) = x - 7 exactly; the digitized curve lies 0.025-0.053 above that line (its points
+        # (9.988, 3.013), (12.961, 6.013)), so it is held to 0.06
         x, y = ref["test5_recoil", "steel"]
-        np.testing.assert_allclose(pred["test5_recoil", "steel"][law][x >= 9], y[x >= 9], atol=0.05)
+        np.testing.assert_allclose(pred["test5_recoil", "steel"][law][x >= 9], x[x >= 9] - 7.0, atol=2e-3)
+        np.testing.assert_allclose(pred["test5_recoil", "steel"][law][x >= 9], y[x >= 9], atol=0.06)
         x, y = ref["test6_recoil", "al_alloy"]
         np.testing.assert_allclose(pred["test6_recoil", "al_alloy"][law][x >= 3.7], y[x >= 3.7], rtol=0.09)
         # the contact point reverses in the partial-slip range of test 5 (V_s3 against V_s0)
