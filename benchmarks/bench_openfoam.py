@@ -54,6 +54,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from foam_lagrangian import (  # noqa: E402
     foam,
     of_env,
+    peer_scene,
     stuck_per_diameter,
     timed_process,
     write_cloud,
@@ -126,45 +127,10 @@ def scene_text(points_file, count, out_dir):
     export = CASE / "export"
     patches = ", ".join(f'{n} = "{export / "patches" / (n + ".vtp")}"'
                         for n in ("inlet", "outlet", "cylinder", "sides", "frontAndBack"))
-    return f"""[flow]
-file = "{export / 'flow.vtu'}"
-velocity = "U"
-density = 1.2
-viscosity = 1.8e-5
-patch_files = {{ {patches} }}
-
-[boundaries]
-walls = ["cylinder"]
-outlets = ["outlet"]
-inlets = ["inlet"]
-symmetry = ["sides", "frontAndBack"]
-
-[particles]
-material = "quartz"
-diameters = [{", ".join(repr(d) for d in DIAMETERS)}]
-count = {count}
-injection = {{ points_file = "{points_file}" }}
-velocity = [15.0, 0.0, 0.0]
-seed = 1
-
-[physics]
-drag = "schiller_naumann"
-slip_correction = false
-magnus = false
-
-[wall]
-model = "stick"
-
-[numerics]
-max_time = {END_TIME}
-courant = 0.3
-integrator = "analytic"
-max_steps = 1000000
-
-[output]
-directory = "{out_dir}"
-picture = false
-"""
+    return peer_scene(f'file = "{export / "flow.vtu"}"\npatch_files = {{ {patches} }}',
+                      'walls = ["cylinder"]\noutlets = ["outlet"]\ninlets = ["inlet"]\nsymmetry = ["sides", '
+                      '"frontAndBack"]', DIAMETERS, count, points_file, (15.0, 0.0, 0.0), 1.2, 1.8e-5, END_TIME,
+                      1_000_000, out_dir)
 
 
 def run_openfoam(case: Path):

@@ -1,7 +1,8 @@
-"""The OpenFOAM side of the peer comparisons (benchmarks/bench_openfoam.py, cases/openfoam_tutorials/
-peer_pipeCyclic.py): the dictionaries of an icoUncoupledKinematicParcelFoam run that tracks one-way parcels
-through a frozen flow (as the solver's hopper tutorial: no equations are solved), and the parcels' stick fates
-read back from patchPostProcessing."""
+"""Both sides of the peer comparisons (benchmarks/bench_openfoam.py, cases/openfoam_tutorials/peer_pipeCyclic.py
+and peer_squareBend.py): the dictionaries of an icoUncoupledKinematicParcelFoam run that tracks one-way parcels
+through a frozen flow (as the solver's hopper tutorial: no equations are solved), the parcels' stick fates read
+back from patchPostProcessing, the bouncestick scene of the same run (``peer_scene``), and a timer of either
+process with its peak memory."""
 
 from __future__ import annotations
 
@@ -208,3 +209,45 @@ def stuck_per_diameter(case: Path, diameters) -> np.ndarray:
         for i, di in enumerate(diameters):
             stuck[i] += int(np.count_nonzero(np.isclose(d, di, rtol=1e-6)))
     return stuck
+
+
+def peer_scene(flow: str, boundaries: str, diameters, count: int, points_file, velocity, rho: float, mu: float,
+               max_time: float, max_steps: int, out_dir) -> str:
+    """The bouncestick scene of a peer run: quartz of ``diameters`` started ``count`` times each from the points of
+    ``points_file`` at ``velocity``, Schiller-Naumann drag without slip correction, stick walls, analytical
+    integration at Courant 0.3 (OpenFOAM's maxCo), no pictures. ``flow``: the [flow] table's file (and any more)
+    lines; ``boundaries``: the [boundaries] table's lines."""
+    return f"""[flow]
+{flow}
+velocity = "U"
+density = {rho!r}
+viscosity = {mu!r}
+
+[boundaries]
+{boundaries}
+
+[particles]
+material = "quartz"
+diameters = [{", ".join(repr(d) for d in diameters)}]
+count = {count}
+injection = {{ points_file = "{points_file}" }}
+velocity = [{", ".join(repr(float(v)) for v in velocity)}]
+seed = 1
+
+[physics]
+drag = "schiller_naumann"
+slip_correction = false
+
+[wall]
+model = "stick"
+
+[numerics]
+max_time = {max_time!r}
+courant = 0.3
+integrator = "analytic"
+max_steps = {max_steps}
+
+[output]
+directory = "{out_dir}"
+picture = false
+"""

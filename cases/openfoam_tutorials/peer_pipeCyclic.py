@@ -40,6 +40,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from foam_lagrangian import (  # noqa: E402
     copy_frozen_flow,
     of_env,
+    peer_scene,
     stuck_per_diameter,
     write_cloud,
     write_constant,
@@ -99,38 +100,11 @@ def on_wall(case: Path, env):
 
 def scene_text(points_file, count, out_dir, reader="case"):
     flow = FLOW if reader == "case" else next((FLOW / "VTK").glob("pipeCyclic_*.vtm"))
-    pair = ""
+    boundaries = 'walls = ["walls"]\noutlets = ["outlet"]\ninlets = ["inlet"]'
     if reader == "vtk":  # the export carries no patch types
-        pair = '\nperiodic = [{ patches = ["side1", "side2"], rotation_axis = [1.0, 0.0, 0.0] }]'
-    return f"""[flow]
-file = "{flow}"
-velocity = "U"
-density = 1000.0
-viscosity = 1.0e-3
-[boundaries]
-walls = ["walls"]
-outlets = ["outlet"]
-inlets = ["inlet"]{pair}
-[particles]
-material = "quartz"
-diameters = [{", ".join(repr(d) for d in DIAMETERS)}]
-count = {count}
-injection = {{ points_file = "{points_file}" }}
-velocity = [1.0, 0.0, 0.0]
-[physics]
-drag = "schiller_naumann"
-slip_correction = false
-[wall]
-model = "stick"
-[numerics]
-max_time = {END_TIME}
-courant = 0.3
-integrator = "analytic"
-max_steps = 10000000
-[output]
-directory = "{out_dir}"
-picture = false
-"""
+        boundaries += '\nperiodic = [{ patches = ["side1", "side2"], rotation_axis = [1.0, 0.0, 0.0] }]'
+    return peer_scene(f'file = "{flow}"', boundaries, DIAMETERS, count, points_file, (1.0, 0.0, 0.0), 1000.0, 1.0e-3,
+                      END_TIME, 10_000_000, out_dir)
 
 
 def run_ours(scene: Path, out: Path):

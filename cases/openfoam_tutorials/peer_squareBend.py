@@ -37,6 +37,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from foam_lagrangian import (  # noqa: E402
     copy_frozen_flow,
     of_env,
+    peer_scene,
     stuck_per_diameter,
     timed_process,
     write_cloud,
@@ -66,35 +67,8 @@ def openfoam_fates(log: str, stuck) -> dict:
 
 
 def scene_text(points_file, count, out_dir):
-    return f"""[flow]
-file = "{FLOW}"
-velocity = "U"
-density = 1.2
-viscosity = 1.8e-5
-[boundaries]
-walls = ["walls"]
-outlets = ["outlet"]
-inlets = ["inlet"]
-[particles]
-material = "quartz"
-diameters = [{", ".join(repr(d) for d in DIAMETERS)}]
-count = {count}
-injection = {{ points_file = "{points_file}" }}
-velocity = [10.0, 0.0, 0.0]
-[physics]
-drag = "schiller_naumann"
-slip_correction = false
-[wall]
-model = "stick"
-[numerics]
-max_time = {END_TIME}
-courant = 0.3
-integrator = "analytic"
-max_steps = 10000000
-[output]
-directory = "{out_dir}"
-picture = false
-"""
+    return peer_scene(f'file = "{FLOW}"', 'walls = ["walls"]\noutlets = ["outlet"]\ninlets = ["inlet"]', DIAMETERS,
+                      count, points_file, (10.0, 0.0, 0.0), 1.2, 1.8e-5, END_TIME, 10_000_000, out_dir)
 
 
 def main(argv=None):
