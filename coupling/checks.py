@@ -113,9 +113,11 @@ def check_temperature_ranges(scene, flow, models: dict) -> None:
     for patch, model in tables.items():
         tw = model.wall_temperature
         wall = (tw, tw) if tw is not None else _patch_temperature_range(flow, patch, name, gas)
+        # a DEM surrogate: the tables of the DEM it was trained on (its own temperature axes span them)
+        dem = model.plugin if hasattr(model.plugin, "at") else model.plugin.model
         for tp, t_w, end in ((particle[0], wall[0], "lowest"), (particle[1], wall[1], "highest")):
             try:
-                model.plugin.at(tp, t_w)
+                dem.at(tp, t_w)
             except InputError as exc:
                 where = (f"[particles] temperature = {t_in:g} K and [flow] temperature = {name!r} in {flow.source} "
                          f"({gas[0]:g}-{gas[1]:g} K)" if t_in is not None else

@@ -167,6 +167,13 @@ def make_wall_model(table: dict, scene: Scene, name: str, max_speed: float = 100
         from bouncestick.models import MODELS  # comparison models
 
         cls = MODELS[model]
+        for which, mat in (("particle", particle), ("wall", wall)):  # they take one value of each property
+            keys = scene.library.material(mat).temperature_keys
+            if keys:
+                raise SceneError(f"[wall] model = {model!r} evaluates the materials once, and the {which} material "
+                                 f"{mat!r} has temperature tables ({', '.join(keys)}): use model = \"dem\" or "
+                                 f"\"dem_surrogate\", which evaluate them at each impact's particle and wall "
+                                 f"temperature, or a material with constant properties")
         accepted = inspect.signature(cls).parameters
         unused = sorted(set(overrides) - set(accepted))
         if unused:

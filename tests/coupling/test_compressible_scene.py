@@ -45,3 +45,34 @@ def test_hot_squarebend_with_the_cases_viscosity(tmp_path, source):
            for name, s in (("hot", hot), ("cold", cold))}
     assert per["hot"][20] == per["cold"][20] == 20
     assert per["hot"][1] + per["hot"][2] < per["cold"][1] + per["cold"][2]
+
+
+def hot_dust(tmp_path, model, name, extra=""):
+    """hot_ard (temperature tables) heated in the hot squareBend, on alumina, with the wall model ``model``."""
+    text = hot_bend_scene(tmp_path / name, material='"hot_ard"', count=4)
+    text = text.replace('model = "stick"', f'model = "{model}"\nmaterial = "alumina"\n{extra}')
+    text = text.replace('viscosity = { law = "sutherland" }', 'viscosity = { law = "sutherland" }\ntemperature = "T"\n'
+                        'gas_conductivity = 0.067\ngas_heat_capacity = 1142.0')
+    path = tmp_path / f"{name}.toml"
+    path.write_text(text)
+    return load_scene(path)
+
+
+def test_a_surrogate_of_a_dem_with_temperature_tables(tmp_path):
+    """dem_surrogate on hot_ard in hot gas: the scene's check of the temperature tables reads the DEM behind the
+    surrogate (it called the surrogate's missing ``at`` and died with an AttributeError); every particle ends
+    in a counted fate."""
+    run_scene(hot_dust(tmp_path, "dem_surrogate", "surrogate", "surrogate_resolution = [4, 5, 4, 1]"), progress=None)
+    s = json.loads((tmp_path / "surrogate" / "summary.json").read_text())
+    f = s["fates"]
+    assert f["stuck"] + f["escaped"] + f["active"] + f["lost"] == s["injected"] == 12 and f["lost"] == 0
+
+
+@pytest.mark.parametrize("model", ["osu", "critical_velocity"])
+def test_comparison_models_refuse_temperature_tables_by_name(tmp_path, model):
+    from coupling.scene import SceneError
+
+    with pytest.raises(SceneError, match=rf"\[wall\] model = '{model}' evaluates the materials once.*'hot_ard' "
+                                         r"has temperature tables \(youngs_modulus, yield_stress\): use model = "
+                                         r'"dem"'):
+        run_scene(hot_dust(tmp_path, model, model), progress=None)
