@@ -8,12 +8,12 @@ visible area
 
 with w_f a weight per area: the deposit per area makes w_f A_f the mass on the face; the map passes 1 on each
 face with a deposit and 0 elsewhere (``render._view``: the most coloured wall, not the heaviest grains); where
-nothing is deposited, w_f = 1 and the view shows the wall geometry. S is searched over the weighted mean normal, a preferred direction (the
-upstream side), and a Fibonacci sphere of a few hundred directions. Directions within 2 % of the best are
-ties; among them the one nearest the preferred direction, tipped a little toward up, wins (a full cylinder
-with nothing on it is seen from upstream and above, not from a random side or from below). The winner is
-then raised by ``tilt_deg`` toward ``tilt_toward`` (default: up) when that keeps 90 % of S: a face-on view
-of a plate looks flat, a slightly oblique one shows depth, and it is never edge-on.
+nothing is deposited, w_f = 1 and the view shows the wall geometry. S is searched over the weighted mean normal,
+a preferred direction (the upstream side), and a Fibonacci sphere of a few hundred directions. Directions within
+2 % of the best are ties; among them the one nearest the preferred direction, tipped a little toward up, wins (a
+full cylinder with nothing on it is seen from upstream and above, not from a random side or from below). The
+winner is then raised by ``tilt_deg`` toward ``tilt_toward`` (default: up) when that keeps 90 % of S: a face-on
+view of a plate looks flat, a slightly oblique one shows depth, and it is never edge-on.
 
 With ``flow`` given, the picture must also show which way the flow goes: a camera straight upstream of a
 cylinder sees the flow arrow end-on. Directions keeping 75 % of S are then allowed, and among them those
