@@ -27,6 +27,8 @@ from .mesh import (
     read_volume,
     unpack_tetmesh,
 )
+from .series import SUFFIX as SERIES_SUFFIX
+from .series import legacy_patch_files, series_entry
 
 PATCH_KINDS = ("wall", "inlet", "outlet", "symmetry", "periodic")
 UNCOVERED = "unnamed"  # the patch of the boundary faces that no patch of the file or patch files covers
@@ -579,7 +581,8 @@ class FlowField:
     @classmethod
     def from_file(cls, path, velocity="U", density=1.2, viscosity=1.8e-5, patch_files=None, patch_array=None,
                   cell_data_to_points=None, time=None, cache=None):
-        """Read a volume mesh (VTU, legacy VTK, XDMF, Gmsh, ... or an OpenFOAM case folder / .foam file).
+        """Read a volume mesh (VTU, legacy VTK, XDMF, Gmsh, ... or an OpenFOAM case folder / .foam file, or a
+        ParaView ``.series`` file: its latest time's file, or the one at ``time``).
 
         patch_files: {patch name: surface file} whose faces name boundary faces of the mesh.
         patch_array: name of the integer cell-data array tagging boundary cells stored in the file
@@ -594,6 +597,16 @@ class FlowField:
             return cls.from_openfoam(path, velocity=velocity, density=density, viscosity=viscosity,
                                      cell_data_to_points=cell_data_to_points, time=time, patch_files=patch_files,
                                      cache=cache)
+        if path.endswith(SERIES_SUFFIX):  # foamToVTK's VTK/<case>.vtm.series: one file per written time
+            target, t, n = series_entry(path, time)
+            flow = cls.from_file(target, velocity=velocity, density=density, viscosity=viscosity,
+                                 patch_files=patch_files, patch_array=patch_array,
+                                 cell_data_to_points=cell_data_to_points, cache=cache)
+            which = f"time {t:g}" + (" (the latest of " + str(n) + " times)" if time is None and n > 1 else "")
+            flow.notes.append(f"{path}: {which}, read from {os.path.basename(target)}")
+            return flow
+        found = {} if patch_files else legacy_patch_files(path)  # foamToVTK -legacy: VTK/<patch>/<patch>_<T>.vtk
+        patch_files = patch_files or found or None
         case_dir = case_of_export(path) if isinstance(viscosity, Sutherland) and viscosity.As is None else None
         if case_dir:
             viscosity = viscosity.for_case(case_dir)  # a foamToVTK export inside its case folder
@@ -601,18 +614,21 @@ class FlowField:
         multiblock = path.lower().endswith((".vtm", ".vtmb"))
         options = {"reader": "multiblock" if multiblock else "volume", "patch_array": patch_array}
         key, flow = cls._cached(path, _referenced(path), patch_files, options, cache, fields)
-        if flow is not None:
-            return flow
-        t0 = _time.perf_counter()
-        if multiblock:
-            vm, surfaces = read_multiblock(path)
-            surfaces.update(_read_surfaces(patch_files))
-            flow = cls(vm, patch_surfaces=surfaces, **fields)
-        else:
-            vm = _read_volume_file(path, patch_array)
-            surfaces = _read_surfaces(patch_files)
-            flow = cls(vm, patch_surfaces=surfaces, **fields)
-        return flow._store(key, t0, cache)
+        if flow is None:
+            t0 = _time.perf_counter()
+            if multiblock:
+                vm, surfaces = read_multiblock(path)
+                surfaces.update(_read_surfaces(patch_files))
+                flow = cls(vm, patch_surfaces=surfaces, **fields)
+            else:
+                vm = _read_volume_file(path, patch_array)
+                surfaces = _read_surfaces(patch_files)
+                flow = cls(vm, patch_surfaces=surfaces, **fields)
+            flow._store(key, t0, cache)
+        if found:
+            flow.notes.append(f"{path}: patches {', '.join(found)} from foamToVTK's legacy export beside it "
+                              f"({os.path.relpath(next(iter(found.values())), os.path.dirname(path))}, ...)")
+        return flow
 
     @classmethod
     def _cached(cls, source, files, patch_files, options, flag, fields):
