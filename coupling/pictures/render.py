@@ -54,6 +54,9 @@ SNAP_DEG = 20.0              # a 2-D section whose flow is this close to a coord
 FLOW_ARROW = "#2b6cb0"
 LOG_DECADES = 2.0            # auto log scale beyond this many decades of positive values
 BAND_PIXELS = 12             # 2-D: width of the wall band in the picture
+# 3-D walls: a third of the light ambient, so a wall seen at a grazing angle stays light grey and the colours on
+# it readable (VTK's default, all diffuse, shaded squareBendHot's outer leg wall dark grey under dark patches)
+WALL_LIGHT = {True: {"ambient": 0.35, "diffuse": 0.65}, False: {}}
 # fields that are per unit area: a patch shows their area-weighted mean (counts and masses are not drawn in patches)
 PER_AREA_FIELDS = ("stuck_mass_per_area", "deposition_flux", "impacts_per_area", "impact_rate_per_area")
 
@@ -283,7 +286,8 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
         log_scale = use_log_scale(values, log)
         clim, n_labels, fmt = _colour_range(values[positive], log_scale)
         plotter.add_mesh(wall, scalars="value", cmap=_colormap(), clim=clim, log_scale=log_scale,
-                         nan_color=NO_DEPOSIT, show_scalar_bar=False, lighting=axis < 0, culling=culling)
+                         nan_color=NO_DEPOSIT, show_scalar_bar=False, lighting=axis < 0, culling=culling,
+                         **WALL_LIGHT[axis < 0])
         bar = plotter.add_scalar_bar(title=" ", vertical=False, position_x=0.42, position_y=0.05, width=0.54,
                                      height=0.06, n_labels=n_labels, fmt=fmt, color="black", label_font_size=14)
         bar.SetTextPositionToPrecedeScalarBar()  # tick labels under the bar; its title is a text above it
@@ -292,7 +296,7 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
         if not positive.all():
             notes.append("light grey: no deposit" if field in DEPOSIT_FIELDS else "light grey: zero")
     else:
-        plotter.add_mesh(wall, color=NO_DEPOSIT, lighting=axis < 0, culling=culling)
+        plotter.add_mesh(wall, color=NO_DEPOSIT, lighting=axis < 0, culling=culling, **WALL_LIGHT[axis < 0])
         plotter.add_text(_nothing_message(field, dep), position="lower_edge", font_size=22, color="black")
     _add_context(plotter, fill, outline, axis, size_m / factor)
 
