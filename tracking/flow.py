@@ -15,6 +15,7 @@ import numpy as np
 
 from . import cache as _cache
 from .errors import FlowFieldError, PatchError
+from .foam_dict import read_without_comments
 from .gas import Sutherland, case_of_export
 from .locate import Grid, bary, locate_many, tet_frames, tet_records, write_record_velocities
 from .mesh import (
@@ -526,8 +527,7 @@ class FlowField:
             boundary = os.path.join(src if os.path.isdir(src) else os.path.dirname(src), "constant", "polyMesh",
                                     "boundary")
             if os.path.isfile(boundary):
-                with open(boundary) as fh:
-                    text = re.sub(r"//.*", "", re.sub(r"/\*.*?\*/", "", fh.read(), flags=re.S))
+                text = read_without_comments(boundary)
                 raw = {m.group(1): m.group(2) for m in re.finditer(r"(\w[\w.:-]*)\s*\{[^{}]*?\btype\s+(\w+)\s*;", text)}
             names = ", ".join(repr(n) + (f" (OpenFOAM type {raw[n]})" if n in raw else "") for n in untyped)
             err = PatchError(f"patch{'es' if len(untyped) > 1 else ''} {names} of {src} "
@@ -898,9 +898,7 @@ def read_openfoam_boundary_types(case):
     path = os.path.join(case, "constant", "polyMesh", "boundary")
     if not os.path.exists(path):
         return {}
-    text = open(path).read()
-    text = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
-    text = re.sub(r"//.*", "", text)
+    text = read_without_comments(path)
     out = {}
     for m in re.finditer(r"(\w[\w.:-]*)\s*\{([^{}]*)\}", text):
         name, body = m.group(1), m.group(2)

@@ -10,12 +10,12 @@ its temperature array, with the coefficients given or read from the case (``read
 from __future__ import annotations
 
 import os
-import re
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .errors import FlowFieldError
+from .foam_dict import block, entry, read_without_comments
 
 #: where an OpenFOAM case keeps its gas properties, relative to the case folder
 THERMO_FILE = os.path.join("constant", "thermophysicalProperties")
@@ -56,28 +56,6 @@ class Sutherland:
                 f"Pa s/K^0.5, Ts = {self.Ts:g} K{where}")
 
 
-def _strip_comments(text: str) -> str:
-    text = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
-    return re.sub(r"//.*", "", text)
-
-
-def _block(text: str, name: str) -> str | None:
-    """The body of the first dictionary ``name { ... }`` (nested braces allowed), or None."""
-    m = re.search(r"\b" + re.escape(name) + r"\s*\{", text)
-    if m is None:
-        return None
-    depth, i = 1, m.end()
-    while depth and i < len(text):
-        depth += {"{": 1, "}": -1}.get(text[i], 0)
-        i += 1
-    return text[m.end(): i - 1]
-
-
-def _entry(body: str, key: str) -> str | None:
-    m = re.search(r"(?:^|[\s;{}])" + re.escape(key) + r"\s+([^;{}]+);", body)
-    return m.group(1).strip() if m else None
-
-
 def read_openfoam_sutherland(case_dir: str) -> tuple[float, float, str]:
     """(As, Ts, path) of a case whose constant/thermophysicalProperties has ``transport sutherland`` and one
     mixture (pureMixture).  Any other transport, a missing file or missing coefficients is a FlowFieldError that
@@ -87,20 +65,20 @@ def read_openfoam_sutherland(case_dir: str) -> tuple[float, float, str]:
         raise FlowFieldError(f"viscosity: the Sutherland law without As and Ts reads them from an OpenFOAM case's "
                              f"{THERMO_FILE}, and {path!r} does not exist; give them, e.g. viscosity = "
                              f"{{ law = \"sutherland\", As = 1.458e-6, Ts = 110.4 }} (air)")
-    text = _strip_comments(open(path).read())
-    thermo_type = _block(text, "thermoType") or ""
-    transport = _entry(thermo_type, "transport")
-    mixture = _block(text, "mixture")
-    coeffs = _block(mixture, "transport") if mixture is not None else None
+    text = read_without_comments(path)
+    thermo_type = block(text, "thermoType") or ""
+    transport = entry(thermo_type, "transport")
+    mixture = block(text, "mixture")
+    coeffs = block(mixture, "transport") if mixture is not None else None
     if transport != "sutherland" or coeffs is None:
-        mu = _entry(coeffs, "mu") if coeffs is not None else None
+        mu = entry(coeffs, "mu") if coeffs is not None else None
         hint = f"; it gives mu = {mu} Pa s: set [flow] viscosity = {mu}" if transport == "const" and mu else ""
         raise FlowFieldError(f"viscosity: {path} has transport {transport!r} (thermoType) "
                              f"{'and a mixture' if mixture is not None else 'and no mixture'} dictionary, not "
                              f"Sutherland's law with one mixture{hint}")
     values = {}
     for key in ("As", "Ts"):
-        raw = _entry(coeffs, key)
+        raw = entry(coeffs, key)
         try:
             values[key] = float(raw)
         except (TypeError, ValueError):

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError, PatchError
+from .foam_dict import read_without_comments
 
 
 @dataclass(frozen=True)
@@ -104,8 +105,7 @@ def read_openfoam_pairs(case) -> list[PeriodicPair]:
     path = os.path.join(case if os.path.isdir(case) else os.path.dirname(case), "constant", "polyMesh", "boundary")
     if not os.path.isfile(path):
         return []
-    with open(path) as fh:
-        text = re.sub(r"//.*", "", re.sub(r"/\*.*?\*/", "", fh.read(), flags=re.S))
+    text = read_without_comments(path)
     entries, wedges = {}, []
     for m in re.finditer(r"(\w[\w.:-]*)\s*\{([^{}]*)\}", text):
         body = m.group(2)
@@ -161,15 +161,17 @@ def _patch_faces(flow, name):
     return tm.face_centre[faces], tm.face_normal[faces], tm.face_area[faces]
 
 
+def _mean_normal(n, a) -> np.ndarray:
+    """The area-weighted mean of a patch's face normals, as a unit vector."""
+    m = (n * a[:, None]).sum(axis=0)
+    return m / np.linalg.norm(m)
+
+
 def _planes_meet(na, aa, nb, ab) -> bool:
     """Both patches are planes (every face normal within ~0.1° of the mean) and not parallel."""
-    means = []
-    for n, a in ((na, aa), (nb, ab)):
-        m = (n * a[:, None]).sum(axis=0)
-        m /= np.linalg.norm(m)
-        if (n @ m).min() < 1.0 - 2e-6:
-            return False
-        means.append(m)
+    means = [_mean_normal(n, a) for n, a in ((na, aa), (nb, ab))]
+    if min((na @ means[0]).min(), (nb @ means[1]).min()) < 1.0 - 2e-6:
+        return False
     return bool(np.linalg.norm(np.cross(*means)) > 1e-6)
 
 
@@ -177,8 +179,7 @@ def wedge_axis(ca, na, aa, cb, nb, ab, where):
     """(axis, a point on it) of two planar patches: the line where their planes meet (OpenFOAM's wedge)."""
     planes = []
     for c, n, a in ((ca, na, aa), (cb, nb, ab)):
-        normal = (n * a[:, None]).sum(axis=0)
-        normal /= np.linalg.norm(normal)
+        normal = _mean_normal(n, a)
         offset = float(normal @ ((c * a[:, None]).sum(axis=0) / a.sum()))
         if np.abs(c @ normal - offset).max() > 1e-6 * max(np.ptp(c, axis=0).max(), 1e-300):
             raise PatchError(f"{where}: the wedge patches must be planes; give the pair's rotation_axis")

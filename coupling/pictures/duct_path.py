@@ -39,9 +39,10 @@ def _rim_vertices(points: np.ndarray, boundary, kind: int) -> np.ndarray:
         return np.zeros(0, np.int64)
     sizes = np.diff(offsets)
     take = np.concatenate([conn[offsets[f]: offsets[f] + sizes[f]] for f in faces])
-    rim = np.asarray(boundary.points, float)[np.unique(take)]
-    keys = {tuple(p) for p in rim.tolist()}
-    return np.array([i for i, p in enumerate(np.asarray(points, float).tolist()) if tuple(p) in keys], np.int64)
+    rim = np.ascontiguousarray(np.asarray(boundary.points, float)[np.unique(take)])
+    row = np.dtype((np.void, 3 * 8))  # a point's three coordinates as one key
+    mine = np.ascontiguousarray(np.asarray(points, float)).view(row).ravel()
+    return np.flatnonzero(np.isin(mine, rim.view(row).ravel())).astype(np.int64)
 
 
 def duct_path_distance(dep, boundary) -> tuple[np.ndarray, float] | None:

@@ -301,11 +301,9 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     _add_context(plotter, fill, outline, axis, size_m / factor)
 
     axis_box, axis_counts = _axis_box(focus)
-    corners = _corners(focus)
-    size = float(np.ptp(corners, axis=0).max())
-    corners = np.concatenate([corners, _corners(axis_box)])  # the axes, at round ticks, in the picture too
-    if flow is not None:  # above the axes' round ticks too, not on their top label
-        corners = np.concatenate([corners, _flow_arrow(pv, plotter, flow, corners, up, size)])
+    corners, size = _fit_corners(focus, flow, up)
+    if flow is not None:
+        _flow_arrow(pv, plotter, flow, corners[:-3], up, size)
     else:
         notes.append("flow direction not in the map")
     aspect = window_size[0] / window_size[1]
@@ -336,12 +334,7 @@ def _patched(wall, values, positive, focus, outside, shown, normals, areas, flow
     """3-D: a sparse deposit drawn in patches instead of specks (``patches``), at the scale the camera will
     have (the corners ``render_map`` fits: the focus box, its axes and the flow arrow); updates the wall's
     'value' array and the notes. Returns (values, positive), as drawn."""
-    corners = _corners(focus)
-    size = float(np.ptp(corners, axis=0).max())
-    corners = np.concatenate([corners, _corners(_axis_box(focus)[0])])
-    if flow is not None:
-        tail, length = _arrow_place(flow, corners, up, size)
-        corners = np.concatenate([corners, [tail, tail + length * flow, tail + 0.1 * size * up]])
+    corners, _ = _fit_corners(focus, flow, up)
     width = MAIN_VIEW_WIDTH if outside.any() else 0.85
     height = _fit_height(corners, direction, up, False, window_size[0] / window_size[1], width)
     inside = ~np.any((shown < focus[:, 0] - 1e-9) | (shown > focus[:, 1] + 1e-9), axis=1)
@@ -444,16 +437,28 @@ def _arrow_place(flow, corners, up, size):
     return centre + flow * upstream.min() + up * lift, length
 
 
-def _flow_arrow(pv, plotter, flow, corners, up, size) -> np.ndarray:
+def _fit_corners(focus, flow, up) -> tuple[np.ndarray, float]:
+    """(the points the camera fits, the box's size): the focus box's corners, its axes' at round ticks, and
+    (with a flow) the flow arrow's tail, head and label, which go above the axes' round ticks, not on their top
+    label.  The last three rows are the arrow's."""
+    corners = _corners(focus)
+    size = float(np.ptp(corners, axis=0).max())
+    corners = np.concatenate([corners, _corners(_axis_box(focus)[0])])
+    if flow is not None:
+        tail, length = _arrow_place(flow, corners, up, size)
+        corners = np.concatenate([corners, [tail, tail + length * flow, tail + 0.1 * size * up]])
+    return corners, size
+
+
+def _flow_arrow(pv, plotter, flow, corners, up, size) -> None:
     """An arrow along the mean inlet flow, above the wall on the screen from its upstream end, labelled
-    'flow'. Returns its tail and head (for the camera to fit)."""
+    'flow' (where ``_fit_corners`` placed it)."""
     tail, length = _arrow_place(flow, corners, up, size)
     plotter.add_mesh(pv.Arrow(start=tail, direction=flow, scale=length, tip_length=0.3, tip_radius=0.1,
                               shaft_radius=0.035), color=FLOW_ARROW)
     plotter.add_point_labels(np.array([tail + 0.5 * length * flow + 0.04 * size * up]), ["flow"], font_size=16,
                              bold=True, text_color=FLOW_ARROW, shape=None, show_points=False, always_visible=True,
                              justification_horizontal="center", justification_vertical="bottom")
-    return np.array([tail, tail + length * flow, tail + 0.1 * size * up])
 
 
 def _fit_height(corners, direction, up, parallel: bool, aspect: float, width: float = 0.85) -> float:

@@ -39,7 +39,11 @@ density = 2600.0
 def channel_scene(file=None, **keys) -> str:
     """Dust settling in the real OpenFOAM channel (tests/data/openfoam_channel) onto its stick walls; ``keys``
     replace the count, diameters, max_time or mass_flow_rate lines."""
-    text = _CHANNEL_SCENE.format(file=file or CHANNEL.as_posix())
+    return _with_keys(_CHANNEL_SCENE.format(file=file or CHANNEL.as_posix()), keys)
+
+
+def _with_keys(text: str, keys: dict) -> str:
+    """The scene text with the first line of each key replaced by ``key = value``."""
     for key, value in keys.items():
         text = re.sub(rf"^{key} = .*$", f"{key} = {value}", text, count=1, flags=re.M)
     return text
@@ -75,10 +79,7 @@ def hot_bend_scene(output, file=None, **keys) -> str:
     """Quartz in the compressible squareBend tutorial's hot air (tests/data/openfoam_squarebendhot, its case
     folder unless ``file``), density = "rho" and Sutherland's viscosity from the case, onto stick walls; ``keys``
     replace the viscosity, diameters or count lines."""
-    text = _HOT_BEND_SCENE.format(file=file or HOT_BEND.as_posix(), output=Path(output).as_posix())
-    for key, value in keys.items():
-        text = re.sub(rf"^{key} = .*$", f"{key} = {value}", text, count=1, flags=re.M)
-    return text
+    return _with_keys(_HOT_BEND_SCENE.format(file=file or HOT_BEND.as_posix(), output=Path(output).as_posix()), keys)
 
 
 def sigint_as_on_a_terminal() -> None:
