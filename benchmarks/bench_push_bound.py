@@ -10,7 +10,10 @@ The model step is the push's arithmetic without its branches (tracking/push.py `
 Schiller-Naumann relaxation time, the Courant step, the exponential update of v and x, the new barycentric
 coordinates and a move to the neighbour the row names when one is negative (a random tet here, so that on the
 large table every move is a cache miss whose address comes from the row before, as in a walk).  The rows are
-the push's 256-byte records (tracking/locate.py).
+256-byte records with the vertex velocities inside, the push's layout when this study was made (2026-12-17; the
+push's rows are 128 bytes since, the velocities read from the point table: tracking/locate.py).  What the study
+decides (whether a particle's chain of operations or the instruction stream bounds a step) does not depend on
+the row's width.
 
 If a particle's chain of dependent operations bounded the step, two or four particles advanced in one loop
 body would overlap their chains and take less time per step; if the instructions themselves (their count and

@@ -184,7 +184,7 @@ def run_throughput(args):
     spd = np.maximum(np.linalg.norm(Va, axis=1), np.linalg.norm(Uf, axis=1))
     dt = args.courant * flow.tet_L[ta] / np.maximum(spd, 1e-12)
     Dsp = np.ascontiguousarray(Va * dt[:, None])
-    near = tr.walls.near_wall(flow.mesh.points, flow.mesh.tets, 5e-6)
+    near = tr.walls.near_wall(flow.mesh.points, tr.rec_tets, 5e-6, flow.grid)
     reps = 20
     out3 = np.zeros((len(Xa), 3))
     outi = np.zeros(len(Xa), dtype=np.int64)

@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-FORMAT = 3  # bump when the stored arrays change meaning
-_MAGIC = b"BSFLOW03"  # the file's first 8 bytes; then the header's length (8 bytes, little endian), the header
+FORMAT = 4  # bump when the stored arrays change meaning
+_MAGIC = b"BSFLOW04"  # the file's first 8 bytes; then the header's length (8 bytes, little endian), the header
 _ALIGN = 64
 _CODE = ("mesh.py", "flow.py", "locate.py", "cache.py")  # the preparation code: its source is part of the key
 _OFF = {"0", "off", "false", "no"}
@@ -313,5 +313,5 @@ def tracking_kernels() -> list:
     """The tracker's compiled entry points (what a run calls from Python)."""
     from . import contact, flow, locate, push
 
-    return [push.push, locate.locate_many, locate.tet_frames, locate._grid_fill, locate.write_record_velocities,
-            flow._interp, contact.near_wall_flags]
+    return [push.push, locate.locate_many, locate.tet_frames, locate._grid_fill, flow._interp,
+            contact.near_wall_flags]

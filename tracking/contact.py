@@ -151,47 +151,72 @@ def sweep(p, D, r, smax, TRI, TN, tlo, thi, g_origin, g_inv_h, g_dims, g_start, 
     return best, btri
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _box_near_wall(points, tets, e, rmax, tlo, thi, w_origin, w_inv_h, w_dims, w_start, w_items):
+    """Does tet e's bounding box, grown by rmax, overlap the box of a wall triangle of the wall grid (w_*)?"""
+    lo0 = lo1 = lo2 = np.inf
+    hi0 = hi1 = hi2 = -np.inf
+    for v in range(4):
+        q = tets[e, v]
+        lo0, hi0 = min(lo0, points[q, 0]), max(hi0, points[q, 0])
+        lo1, hi1 = min(lo1, points[q, 1]), max(hi1, points[q, 1])
+        lo2, hi2 = min(lo2, points[q, 2]), max(hi2, points[q, 2])
+    lo0, lo1, lo2 = lo0 - rmax, lo1 - rmax, lo2 - rmax
+    hi0, hi1, hi2 = hi0 + rmax, hi1 + rmax, hi2 + rmax
+    i0 = min(max(int((lo0 - w_origin[0]) * w_inv_h[0]), 0), w_dims[0] - 1)
+    j0 = min(max(int((lo1 - w_origin[1]) * w_inv_h[1]), 0), w_dims[1] - 1)
+    k0 = min(max(int((lo2 - w_origin[2]) * w_inv_h[2]), 0), w_dims[2] - 1)
+    i1 = min(max(int((hi0 - w_origin[0]) * w_inv_h[0]), 0), w_dims[0] - 1)
+    j1 = min(max(int((hi1 - w_origin[1]) * w_inv_h[1]), 0), w_dims[1] - 1)
+    k1 = min(max(int((hi2 - w_origin[2]) * w_inv_h[2]), 0), w_dims[2] - 1)
+    for i in range(i0, i1 + 1):
+        for j in range(j0, j1 + 1):
+            for k in range(k0, k1 + 1):
+                b = (i * w_dims[1] + j) * w_dims[2] + k
+                for q in range(w_start[b], w_start[b + 1]):
+                    t = w_items[q]
+                    if not (tlo[t, 0] > hi0 or thi[t, 0] < lo0 or tlo[t, 1] > hi1 or thi[t, 1] < lo1
+                            or tlo[t, 2] > hi2 or thi[t, 2] < lo2):
+                        return True
+    return False
+
+
 @numba.njit(cache=True, error_model="numpy", parallel=True)
-def near_wall_flags(points, tets, rmax, tlo, thi, g_origin, g_inv_h, g_dims, g_start, g_items):
-    """Per tet: does its bounding box, grown by rmax, overlap a wall triangle's box?  The tet boxes are
-    computed here from the vertices (not stored: 48 bytes per tet that only this set-up step reads)."""
-    nt = tets.shape[0]
-    out = np.zeros(nt, dtype=np.bool_)
-    for e in numba.prange(nt):
-        lo0 = lo1 = lo2 = np.inf
-        hi0 = hi1 = hi2 = -np.inf
-        for v in range(4):
-            q = tets[e, v]
-            lo0, hi0 = min(lo0, points[q, 0]), max(hi0, points[q, 0])
-            lo1, hi1 = min(lo1, points[q, 1]), max(hi1, points[q, 1])
-            lo2, hi2 = min(lo2, points[q, 2]), max(hi2, points[q, 2])
-        lo0, lo1, lo2 = lo0 - rmax, lo1 - rmax, lo2 - rmax
-        hi0, hi1, hi2 = hi0 + rmax, hi1 + rmax, hi2 + rmax
-        i0 = min(max(int((lo0 - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
-        j0 = min(max(int((lo1 - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
-        k0 = min(max(int((lo2 - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
-        i1 = min(max(int((hi0 - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
-        j1 = min(max(int((hi1 - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
-        k1 = min(max(int((hi2 - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
-        found = False
+def near_wall_flags(points, tets, rmax, wall_ids, tlo, thi, w_origin, w_inv_h, w_dims, w_start, w_items,
+                    g_origin, g_inv_h, g_dims, g_start, g_items):
+    """Per tet: does its bounding box, grown by rmax, overlap a wall triangle's box (the wall grid w_*)?  Only
+    the tets in the cells of the mesh's locator grid (g_*: each tet listed in the cells its box overlaps) that
+    a wall triangle's grown box reaches are tested: the others cannot overlap one, and are not read (a test of
+    every tet read all their vertex ids, 43 MB of pages on squareBend's 1.3 million tets).  The tet boxes are
+    computed from the vertices (not stored: 48 bytes per tet that only this set-up step reads)."""
+    nb = g_dims[0] * g_dims[1] * g_dims[2]
+    reached = np.zeros(nb, dtype=np.bool_)
+    ext = 0.0
+    for q in range(3):
+        ext = max(ext, g_dims[q] / g_inv_h[q])
+    slack = 1e-9 * ext  # the cells marked reach past the grown boxes: the test decides, not the cells
+    for w in range(wall_ids.shape[0]):
+        t = wall_ids[w]
+        i0 = min(max(int((tlo[t, 0] - rmax - slack - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
+        j0 = min(max(int((tlo[t, 1] - rmax - slack - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
+        k0 = min(max(int((tlo[t, 2] - rmax - slack - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
+        i1 = min(max(int((thi[t, 0] + rmax + slack - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
+        j1 = min(max(int((thi[t, 1] + rmax + slack - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
+        k1 = min(max(int((thi[t, 2] + rmax + slack - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
         for i in range(i0, i1 + 1):
             for j in range(j0, j1 + 1):
                 for k in range(k0, k1 + 1):
-                    b = (i * g_dims[1] + j) * g_dims[2] + k
-                    for q in range(g_start[b], g_start[b + 1]):
-                        t = g_items[q]
-                        if not (tlo[t, 0] > hi0 or thi[t, 0] < lo0 or tlo[t, 1] > hi1 or thi[t, 1] < lo1
-                                or tlo[t, 2] > hi2 or thi[t, 2] < lo2):
-                            found = True
-                            break
-                    if found:
-                        break
-                if found:
-                    break
-            if found:
-                break
-        out[e] = found
-    return out
+                    reached[(i * g_dims[1] + j) * g_dims[2] + k] = True
+    cells = np.flatnonzero(reached)
+    state = np.zeros(tets.shape[0], dtype=np.int8)  # 0 not tested, 1 tested: far, 2 tested: near
+    for c in numba.prange(cells.shape[0]):
+        b = cells[c]
+        for q in range(g_start[b], g_start[b + 1]):
+            e = g_items[q]
+            if state[e] == 0:  # (two threads may test a tet of two cells at once: the same answer, the same byte)
+                near = _box_near_wall(points, tets, e, rmax, tlo, thi, w_origin, w_inv_h, w_dims, w_start, w_items)
+                state[e] = 2 if near else 1
+    return state == 2
 
 
 class WallIndex:
@@ -220,14 +245,16 @@ class WallIndex:
         self.grid.items = self.ids[self.grid.items] if len(self.ids) else self.grid.items
         self._flags = {}
 
-    def near_wall(self, points, tets, rmax):
-        """Per tet of the mesh (``points``, ``tets``): may a sphere of radius rmax in it touch a wall?"""
+    def near_wall(self, points, tets, rmax, tet_grid):
+        """Per tet of the mesh (``points``, ``tets``, its locator grid ``tet_grid``): may a sphere of radius rmax
+        in it touch a wall?"""
         key = float(rmax)
         if key not in self._flags:
-            g = self.grid
             if len(self.ids) == 0:
                 self._flags = {key: np.zeros(len(tets), dtype=np.bool_)}
             else:
-                self._flags = {key: near_wall_flags(points, tets, rmax, self.tlo, self.thi, g.origin,
-                                                    g.inv_h, g.dims, g.start, g.items)}
+                w, g = self.grid, tet_grid
+                self._flags = {key: near_wall_flags(points, tets, rmax, self.ids, self.tlo, self.thi, w.origin,
+                                                    w.inv_h, w.dims, w.start, w.items, g.origin, g.inv_h, g.dims,
+                                                    g.start, g.items)}
         return self._flags[key]

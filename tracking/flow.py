@@ -17,7 +17,7 @@ from . import cache as _cache
 from .errors import FlowFieldError, PatchError
 from .foam_dict import read_without_comments
 from .gas import Sutherland, case_of_export
-from .locate import Grid, bary, locate_many, tet_frames, tet_records, write_record_velocities
+from .locate import Grid, bary, locate_many, tet_frames, tet_records
 from .mesh import (
     PreparedVolume,
     VolumeMesh,
@@ -217,9 +217,8 @@ class FlowField:
         self._set_fields(velocity, density, viscosity, cell_data_to_points)
         self.tet_L = np.ascontiguousarray(np.cbrt(tm.cell_volume)[tm.tet_cell])
         # the frames inside the push's per-tet records (locate.tet_records): location and interpolation read
-        # columns 0..11, a tracker pushes with the whole rows (the vertex velocities in 12..23 written here)
-        self.F = tet_records(tet_frames(tm.points, tm.tets), tm.nbr, self.tet_L)
-        self._record_velocities(None)
+        # columns 0..11, a tracker pushes with the whole rows (its neighbours and vertex ids too)
+        self.F = tet_records(tet_frames(tm.points, tm.tets), tm.nbr, tm.tets)
         self.lo = tm.points.min(axis=0)
         self.hi = tm.points.max(axis=0)
         self.grid = Grid.build(self.tet_lo, self.tet_hi, self.lo, self.hi, len(tm.tets))
@@ -230,18 +229,6 @@ class FlowField:
         # keep the named arrays, drop the cell blocks, boundary cells and reader objects: the tet mesh has it all
         self.volume = PreparedVolume.of(volume, tm)
         self.cache_info = {"cache": "off"}
-
-    def _velocity_tag(self):
-        return [self.velocity_name, self.cell_data_to_points, self.interp_mode]
-
-    def _record_velocities(self, stored_tag):
-        """Write the vertex velocities into the records unless they hold this flow's already (``stored_tag``:
-        what a cache entry's records were written for): a rerun of a scene then leaves the mapped pages of the
-        cache entry untouched (writing them cost 0.15 s of copy-on-write page faults for 252 000 tets)."""
-        if stored_tag == self._velocity_tag():
-            return
-        tm = self.mesh
-        write_record_velocities(self.F, self.U if self.interp_mode == 0 else np.zeros((0, 3)), tm.tets)
 
     def _set_fields(self, velocity, density, viscosity, cell_data_to_points):
         self.velocity_name = velocity
@@ -320,8 +307,7 @@ class FlowField:
             arrays["poly_" + name] = arr
         header = {"point_data": list(vol.point_data), "cell_data": list(vol.cell_data), "n_cells": vol.n_cells,
                   "patch_names": list(self.patch_names), "patch_file_types": self.patch_file_types,
-                  "thin_axis": self.thin_axis, "uncovered": self._uncovered_info,
-                  "record_velocities": self._velocity_tag()}
+                  "thin_axis": self.thin_axis, "uncovered": self._uncovered_info}
         return arrays, header
 
     @classmethod
@@ -342,7 +328,6 @@ class FlowField:
         self.thin_axis = int(header["thin_axis"])
         self._describe_uncovered(header["uncovered"])
         self._set_fields(velocity, density, viscosity, cell_data_to_points)
-        self._record_velocities(header["record_velocities"])
         self.cache_info = {"cache": "hit"}
         return self
 

@@ -21,35 +21,42 @@ from numba.core.extending import intrinsic
 MAX_WALK = 2000  # tets crossed in one leg before the walk gives up and re-locates from the grid
 
 
-#: width of the per-tet record of the push (tracking/push.py): barycentric frame in columns 0..11, vertex
-#: velocities 12..23, neighbours 24..27, cell size L 28, 29..31 unused: 256 bytes, four cache lines
-RECORD_WIDTH = 32
+#: width of the per-tet record of the push (tracking/push.py), in float64 columns: the barycentric frame in
+#: columns 0..11 (v0, then the rows of M), and in columns 12..15 eight int32: the neighbours across faces 0..3
+#: (int32 columns 24..27) and the four vertex ids (28..31).  128 bytes, two cache lines; the velocities are read
+#: from the flow's point table through the vertex ids (a tet's vertices are its neighbours' too, so those rows
+#: are mostly in cache already), and the cell size from the flow's tet_L
+RECORD_WIDTH = 16
+NBR_COLUMN = 24     # first int32 column of the neighbours
+VERTEX_COLUMN = 28  # first int32 column of the vertex ids
 
 
-def tet_records(frames, nbr, cell_size):
-    """The per-tet records (:data:`RECORD_WIDTH` columns) with the frames, neighbours and cell sizes, the
-    vertex velocities zero (:func:`write_record_velocities` writes them), rows aligned to 64-byte cache lines.
-    The flow keeps its frames here (and the cache stores them so), so that a tracker neither builds its
-    records nor holds a second copy of the frames."""
+def tet_records(frames, nbr, tets):
+    """The per-tet records (:data:`RECORD_WIDTH` columns) with the frames, neighbours and vertex ids, rows
+    aligned to 64-byte cache lines.  The flow keeps its frames here (and the cache stores them so), so that a
+    tracker neither builds its records nor holds a second copy of the frames."""
     nt = len(frames)
+    if nt and (max(int(np.abs(nbr).max()), int(tets.max())) >= 2**31 - 1):
+        raise ValueError(f"{nt} tets: the records hold neighbour and vertex ids as int32 (at most 2**31 - 2)")
     raw = np.zeros(nt * RECORD_WIDTH + 8)
     off = (-raw.ctypes.data % 64) // 8
     rec = raw[off:off + nt * RECORD_WIDTH].reshape(nt, RECORD_WIDTH)
     rec[:, :12] = frames[:, :12]
-    rec[:, 24:28] = nbr
-    rec[:, 28] = cell_size
+    ints = rec.view(np.int32)
+    ints[:, NBR_COLUMN:NBR_COLUMN + 4] = nbr
+    ints[:, VERTEX_COLUMN:VERTEX_COLUMN + 4] = tets
     return rec
 
 
-@numba.njit(cache=True)
-def write_record_velocities(rec, U, tets):
-    """Columns 12..23 of the records: the velocities U (n_points, 3) at each tet's four vertices (U empty:
-    zeros, for cell data). One pass, no temporaries (numpy's U[tets] and the strided copy took 0.1 s for
-    252 000 tets)."""
-    for t in range(rec.shape[0]):
-        for v in range(4):
-            for q in range(3):
-                rec[t, 12 + 3 * v + q] = U[tets[t, v], q] if U.shape[0] > 0 else 0.0
+def record_neighbours(rec):
+    """The neighbours (nt, 4) int32 inside the records: a view, no copy (face i's neighbour, or -1 - the
+    boundary triangle crossed there)."""
+    return rec.view(np.int32)[:, NBR_COLUMN:NBR_COLUMN + 4]
+
+
+def record_vertices(rec):
+    """The vertex ids (nt, 4) int32 inside the records: a view, no copy."""
+    return rec.view(np.int32)[:, VERTEX_COLUMN:VERTEX_COLUMN + 4]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -296,7 +303,6 @@ def walk(F, nbr, near_wall, tet, p, D, smax, lam, dl, have_lam=False):
     D0, D1, D2 = D[0], D[1], D[2]
     s = 0.0
     near = near_wall[tet]
-    use_rec = nbr.shape[0] == 0
     if have_lam:
         a0, a1, a2, a3 = lam[0], lam[1], lam[2], lam[3]
     for it in range(MAX_WALK):
@@ -330,13 +336,9 @@ def walk(F, nbr, near_wall, tet, p, D, smax, lam, dl, have_lam=False):
             return tet, smax, -1, near
         if sexit > s:
             s = sexit
-        # neighbours from nbr, or (nbr empty) from columns 24..27 of the packed tet record F (tracking/push.py)
-        nb = np.int64(F[tet, 24 + fexit]) if use_rec else nbr[tet, fexit]
+        nb = np.int64(nbr[tet, fexit])  # the push's nbr: the int32 view into the records, in the same row
         if nb < 0:
             return tet, s, -1 - nb, near
         tet = nb
-        if use_rec:  # the frame is read now; ask for the rest of the row (velocities, neighbours, L) with it
-            prefetch_row(F, tet, 16)
-            prefetch_row(F, tet, 24)
         near = near or near_wall[tet]
     return tet, s, -2, near

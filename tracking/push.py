@@ -7,10 +7,12 @@ scale, relaxation time, adaptive error), integrate exactly for the assumed u(t),
 along the straight displacement through the tets, reflecting on symmetry faces, and test the sphere
 against nearby wall triangles.
 
-F is the Tracker's packed per-tet record, one 256-byte row (four cache lines, aligned) per tet: barycentric
-frame in columns 0..11, vertex velocities 12..23, neighbours 24..27, the cell size L 28 (29..31 unused), so
-that a step reads one row per tet.  While a step computes its forces, the row of the neighbour the particle
-is heading for is prefetched (a hint to the memory system: nothing is computed from it).
+F is the flow's packed per-tet record (tracking/locate.py tet_records), one 128-byte row (two cache lines,
+aligned) per tet: the barycentric frame in columns 0..11, and the neighbours and vertex ids as int32 in the rest,
+which the push gets as the views ``nbr`` and ``tets`` (locate.record_neighbours, record_vertices), so that a step
+reads one row per tet, and the velocities at the vertices from the point table U.  While a step computes its
+forces, the row of the neighbour the particle is heading for is prefetched (a hint to the memory system:
+nothing is computed from it).
 """
 
 from __future__ import annotations
@@ -153,7 +155,6 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
         if grav:
             bf = 1.0 - rho0 / rp
             ag0, ag1, ag2 = gx * bf, gy * bf, gz * bf
-        use_pf = nbr.shape[0] == 0  # F is the packed record: neighbours in columns 24..27, prefetching pays
         ns, nc, dtn = nstep[p], ncont[p], dtnext[p]  # counters in registers, written back at the end
         t = time[p]
         k = tet[p]
@@ -209,32 +210,29 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                 lam[1] = l1
                 lam[2] = l2
                 lam[3] = l3
-                if use_pf:
-                    # the face the particle's velocity leaves the tet through first (least lambda_i / -dlambda_i,
-                    # compared without dividing): fetch that neighbour's row while the step is computed
-                    e1 = F[k, 3] * v[0] + F[k, 4] * v[1] + F[k, 5] * v[2]
-                    e2 = F[k, 6] * v[0] + F[k, 7] * v[1] + F[k, 8] * v[2]
-                    e3 = F[k, 9] * v[0] + F[k, 10] * v[1] + F[k, 11] * v[2]
-                    e0 = -e1 - e2 - e3
-                    fx, bl, be = -1, 0.0, 0.0
-                    if e0 < 0.0:
-                        fx, bl, be = 0, l0, e0
-                    if e1 < 0.0 and (fx < 0 or l1 * be > bl * e1):
-                        fx, bl, be = 1, l1, e1
-                    if e2 < 0.0 and (fx < 0 or l2 * be > bl * e2):
-                        fx, bl, be = 2, l2, e2
-                    if e3 < 0.0 and (fx < 0 or l3 * be > bl * e3):
-                        fx, bl, be = 3, l3, e3
-                    if fx >= 0:
-                        nb = np.int64(F[k, 24 + fx])
-                        if nb >= 0:
-                            prefetch_row(F, nb, 0)
-                            prefetch_row(F, nb, 8)
-                            prefetch_row(F, nb, 16)
-                            prefetch_row(F, nb, 24)
+                # the face the particle's velocity leaves the tet through first (least lambda_i / -dlambda_i,
+                # compared without dividing): fetch that neighbour's row while the step is computed
+                e1 = F[k, 3] * v[0] + F[k, 4] * v[1] + F[k, 5] * v[2]
+                e2 = F[k, 6] * v[0] + F[k, 7] * v[1] + F[k, 8] * v[2]
+                e3 = F[k, 9] * v[0] + F[k, 10] * v[1] + F[k, 11] * v[2]
+                e0 = -e1 - e2 - e3
+                fx, bl, be = -1, 0.0, 0.0
+                if e0 < 0.0:
+                    fx, bl, be = 0, l0, e0
+                if e1 < 0.0 and (fx < 0 or l1 * be > bl * e1):
+                    fx, bl, be = 1, l1, e1
+                if e2 < 0.0 and (fx < 0 or l2 * be > bl * e2):
+                    fx, bl, be = 2, l2, e2
+                if e3 < 0.0 and (fx < 0 or l3 * be > bl * e3):
+                    fx, bl, be = 3, l3, e3
+                if fx >= 0:
+                    nb = np.int64(nbr[k, fx])
+                    if nb >= 0:
+                        prefetch_row(F, nb, 0)
+                        prefetch_row(F, nb, 8)
+                i0, i1, i2, i3 = tets[k, 0], tets[k, 1], tets[k, 2], tets[k, 3]
                 for q in range(3):
-                    u[q] = (lam[0] * F[k, 12 + q] + lam[1] * F[k, 15 + q] + lam[2] * F[k, 18 + q]
-                            + lam[3] * F[k, 21 + q])
+                    u[q] = lam[0] * U[i0, q] + lam[1] * U[i1, q] + lam[2] * U[i2, q] + lam[3] * U[i3, q]
                 if rhocol >= 0:
                     c = rhocol
                     rho = (lam[0] * props[tets[k, 0], c] + lam[1] * props[tets[k, 1], c]
@@ -248,7 +246,7 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                         for m in range(3):
                             g = 0.0
                             for i in range(3):
-                                g += (F[k, 15 + 3 * i + q] - F[k, 12 + q]) * F[k, 3 + 3 * i + m]
+                                g += (U[tets[k, i + 1], q] - U[i0, q]) * F[k, 3 + 3 * i + m]
                             G[q, m] = g
                     wf[0] = G[2, 1] - G[1, 2]
                     wf[1] = G[0, 2] - G[2, 0]
@@ -331,7 +329,7 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                     a[2] += km * (s0 * o1 - s1 * o0)
                 taur = rotation_tau(d, rp, rho, mu, wrel) if rot else np.inf
             # ---------------- time step
-            L = F[k, 28]
+            L = tetL[k]
             spd2 = max(v[0] ** 2 + v[1] ** 2 + v[2] ** 2, u[0] ** 2 + u[1] ** 2 + u[2] ** 2)
             dt = tend - t
             if spd2 > 0.0 and dt * dt * spd2 > (courant * L) ** 2:
@@ -489,14 +487,11 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                             break
                         if sexit > s:
                             s = sexit
-                        nb = np.int64(F[k2, 24 + fexit]) if use_pf else nbr[k2, fexit]
+                        nb = np.int64(nbr[k2, fexit])
                         if nb < 0:
                             bt = -1 - nb
                             break
                         k2 = nb
-                        if use_pf:
-                            prefetch_row(F, k2, 16)
-                            prefetch_row(F, k2, 24)
                         near = near or near_wall[k2]
                 have_lam = False
                 if bt == -2:

@@ -33,7 +33,7 @@ import numba
 import numpy as np
 
 from .flow import _interp
-from .locate import locate_into, write_record_velocities
+from .locate import locate_into
 
 MAX_PASSES = 100   # of the averaging; a conformal seam agrees after one, pipeCyclic's after ~35
 TOLERANCE = 1e-5   # of the mean speed: a pass that changes no value by more has converged
@@ -124,7 +124,6 @@ def make_seams_continuous(flow, pairs, walls=(), max_passes: int = MAX_PASSES) -
             U[side[0]] = v
         if change <= TOLERANCE * max(speed, 1e-300):
             break
-    write_record_velocities(flow.F, U, tets_of)  # the push reads the vertex velocities from the records
     notes = []
     for k, (a, b, _Q, _t) in enumerate(pairs):
         two = sides[2 * k: 2 * k + 2]

@@ -14,7 +14,7 @@ from .fates import ACTIVE, ESCAPED, LOST, STUCK, ImpactLog, TrackResult
 from .flow import _interp
 from .forces import DRAG_MODELS
 from .integrate import SCHEMES
-from .locate import RECORD_WIDTH
+from .locate import RECORD_WIDTH, record_neighbours, record_vertices
 from .periodic import PeriodicPair, kernel_table, resolve_pairs
 from .seams import make_seams_continuous
 from .walls import Impacts, Rebounds, as_wall_model
@@ -137,13 +137,13 @@ class Tracker:
         for j, patch in enumerate(leaving):  # a periodic patch's faces: PERIODIC + the row of its crossings
             ptype[patch] = K.PERIODIC + j
         self.btype = np.ascontiguousarray(ptype[flow.face_patch[tm.btri_face]])
-        # the push's per-tet records (frame, vertex velocities, neighbours, cell size: tracking/locate.py
-        # tet_records, one 256-byte row per tet) are the flow's, prepared (or loaded from the cache) with it
+        # the push's per-tet records (frame, neighbours, vertex ids: tracking/locate.py tet_records, one 128-byte
+        # row per tet) are the flow's, prepared (or loaded from the cache) with it
         rec = flow.F
         if not (rec.ndim == 2 and rec.shape[1] == RECORD_WIDTH and rec.flags.c_contiguous and rec.flags.writeable):
             raise ValueError(f"flow.F must be the per-tet records (nt, {RECORD_WIDTH}) of tracking.locate.tet_records")
         self.rec = rec
-        self._no_nbr = np.zeros((0, 4), dtype=np.int64)
+        self.rec_nbr, self.rec_tets = record_neighbours(rec), record_vertices(rec)
         self.walls = WallIndex(tm.points, tm.btri, flow.btri_normal, self.btype == K.WALL, flow.lo, flow.hi)
         ip[K.IP_HASWALL] = int(len(self.walls.ids) > 0)
         # turbulent dispersion: the table of k, epsilon (and wall distance, u_tau for the CRW) at the points
@@ -277,7 +277,7 @@ class Tracker:
         fate_patch = np.full(n, -1, dtype=np.int64)
         fate_face = np.full(n, -1, dtype=np.int64)
         W = self.walls
-        near = W.near_wall(flow.mesh.points, flow.mesh.tets, 0.5 * float(d.max()) if n else 0.0)
+        near = W.near_wall(flow.mesh.points, self.rec_tets, 0.5 * float(d.max()) if n else 0.0, flow.grid)
         wg, lg = W.grid, flow.grid
         U = flow.U
         props = flow.props if flow.props.size else np.zeros((1, 1))
@@ -293,7 +293,7 @@ class Tracker:
             idx = idx[np.argsort(tet[idx], kind="stable")]  # tets are in Morton order: spatial locality
             n_batches += 1
             K.push(idx, X, V, spin, tet, t, nstep, status, ncont, dtnext, d, rp, ev_tri, ev_n, ev_pos, lost_why,
-                   self.rec, tm.tets, self._no_nbr, flow.tet_L, tm.tet_cell, U, props, near,
+                   self.rec, self.rec_tets, self.rec_nbr, flow.tet_L, tm.tet_cell, U, props, near,
                    self.btype, W.TRI, W.TN, W.tlo, W.thi, wg.origin, wg.inv_h, wg.dims, wg.start, wg.items,
                    lg.origin, lg.inv_h, lg.dims, lg.start, lg.items, self.ip, fp, prof, pid, dstate, dcount,
                    self.turb, temp, cpp, self.ttab, self.ptab)

@@ -43,7 +43,8 @@ def same_flow(a, b):
         assert np.array_equal(c1, c2) and np.array_equal(i1, i2)
     for name in ("F", "lo", "hi", "tet_L", "btri_normal", "face_patch", "U", "props"):
         x, y = getattr(a, name), getattr(b, name)
-        assert x.dtype == y.dtype and np.array_equal(x, y), name
+        # bytes, not values: the records hold int32 ids in float64 columns (some read as NaN)
+        assert x.dtype == y.dtype and x.shape == y.shape and x.tobytes() == y.tobytes(), name
     for name in ("origin", "inv_h", "dims", "start", "items"):
         assert np.array_equal(getattr(a.grid, name), getattr(b.grid, name)), name
     assert a.patch_names == b.patch_names and a.patch_file_types == b.patch_file_types

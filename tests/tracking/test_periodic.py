@@ -9,6 +9,7 @@ import pytest
 
 from tracking import FlowField, Tracker, meshgen
 from tracking.errors import InputError, PatchError
+from tracking.locate import record_vertices
 
 CASE = Path(__file__).resolve().parents[1] / "data" / "openfoam_pipecyclic"
 
@@ -186,7 +187,7 @@ def test_seam_velocities_are_the_mean_of_both_sides(kind):
     assert "made one across the seam (largest change 0.374 m/s" in tr.periodic_notes[1]  # |d|
     np.testing.assert_allclose(flow.U, exact, atol=1e-12)
     tm = flow.mesh
-    np.testing.assert_allclose(flow.F[:, 12:24].reshape(-1, 4, 3), exact[tm.tets], atol=1e-12)
+    assert np.array_equal(record_vertices(flow.F), tm.tets)  # the push reads flow.U through these
     Tracker(flow, slip_correction=False, **kw)  # a second tracker on the same flow: nothing moves again
     np.testing.assert_allclose(flow.U, exact, atol=1e-12)
 

@@ -1,4 +1,4 @@
-"""The flow keeps its barycentric frames and vertex velocities inside the push's per-tet records
+"""The flow keeps its barycentric frames, neighbours and vertex ids inside the push's per-tet records
 (tracking.locate.tet_records), so that a tracker neither builds records nor holds a second copy of the frames,
 and a flow loaded from the cache maps them from the file: location, interpolation and tracking must not
 change."""
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from tracking import FlowField, Tracker, meshgen
-from tracking.locate import RECORD_WIDTH, tet_frames
+from tracking.locate import RECORD_WIDTH, record_neighbours, record_vertices, tet_frames
 
 from .conftest import flow_from
 
@@ -21,8 +21,10 @@ def test_one_copy_of_the_frames_and_nothing_changes(tmp_path, monkeypatch):
     tm = flow.mesh
     assert flow.F.shape == (len(tm.tets), RECORD_WIDTH) and flow.F.ctypes.data % 64 == 0
     assert np.array_equal(flow.F[:, :12], tet_frames(tm.points, tm.tets))
-    assert np.array_equal(flow.F[:, 24:28], tm.nbr) and np.array_equal(flow.F[:, 28], flow.tet_L)
-    assert np.array_equal(flow.F[:, 12:24], flow.U[tm.tets].reshape(-1, 12))
+    assert flow.F.nbytes == 128 * len(tm.tets)  # two cache lines per tet
+    nbr, verts = record_neighbours(flow.F), record_vertices(flow.F)
+    assert nbr.dtype == verts.dtype == np.int32 and np.shares_memory(nbr, flow.F) and np.shares_memory(verts, flow.F)
+    assert np.array_equal(nbr, tm.nbr) and np.array_equal(verts, tm.tets)
     rng = np.random.default_rng(3)
     X = rng.uniform(0.05, 0.95, (300, 3))
     frames = flow.F[:, :12].copy()
@@ -48,8 +50,8 @@ def test_a_flow_without_records_is_refused():
 @pytest.mark.parametrize("velocity", ["U", "V"])
 def test_cached_records_track_bit_identically(velocity, tmp_path, monkeypatch):
     """A flow loaded from the cache (its records mapped from the file, copy-on-write) tracks exactly as a flow
-    prepared from the file, for the velocity array the entry was written with (U: the mapped velocities are
-    used as they are) and for another one (V: rewritten in this process's pages, the file unchanged)."""
+    prepared from the file, for the velocity array the entry was written with (U) and for another one (V), the
+    file unchanged."""
     monkeypatch.setenv("BOUNCESTICK_CACHE_DIR", str(tmp_path / "cache"))
     mesh = meshgen.box((5, 4, 4), jitter=0.05, seed=4)
     p = mesh.points
@@ -63,7 +65,7 @@ def test_cached_records_track_bit_identically(velocity, tmp_path, monkeypatch):
     fresh = FlowField.from_file(path, velocity=velocity, cache=False)
     cached = FlowField.from_file(path, velocity=velocity)
     assert cached.cache_info["cache"] == "hit"
-    assert np.array_equal(fresh.F, cached.F)
+    assert fresh.F.tobytes() == cached.F.tobytes()
     kinds = dict.fromkeys(fresh.patch_names, "wall")  # (the file keeps no patch names: one patch, sticking)
     X = np.random.default_rng(5).uniform(0.05, 0.95, (200, 3))
     res = [Tracker(f, patch_types=kinds).run(X, 10e-6, 2500.0, max_time=0.05) for f in (fresh, cached)]

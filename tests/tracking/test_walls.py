@@ -205,3 +205,22 @@ def test_results_do_not_depend_on_threads_or_batching(closed_box):
     assert np.array_equal(one.position, every.position) and np.array_equal(one.fate, every.fate)
     assert np.array_equal(every.position[::2], half.position)
     assert one.counts["lost"] == 0 and len(one.impacts) == len(every.impacts) > 0
+
+
+@pytest.mark.parametrize("rmax", [0.0, 0.013, 0.2])
+def test_near_wall_flags_found_from_the_walls_are_the_brute_force_ones(rmax):
+    """The near-wall flags, found from the wall triangles through the tet grid, are exactly those of testing every
+    tet's box grown by rmax against every wall triangle's box (the same float expressions), on a jittered mesh
+    with walls on three sides only."""
+    flow = still(meshgen.box((7, 6, 5), jitter=0.1, seed=3))
+    kinds = dict.fromkeys(flow.patch_names, "symmetry") | {"-x": "wall", "+y": "wall", "+z": "wall"}
+    tr = Tracker(flow, patch_types=kinds)
+    W, tm = tr.walls, flow.mesh
+    got = W.near_wall(tm.points, tr.rec_tets, rmax, flow.grid)
+    P = tm.points[tm.tets]
+    lo, hi = P.min(axis=1) - rmax, P.max(axis=1) + rmax
+    tlo, thi = W.tlo[W.ids], W.thi[W.ids]
+    overlap = ~((tlo[None] > hi[:, None]) | (thi[None] < lo[:, None])).any(axis=2)
+    want = overlap.any(axis=1)
+    assert 0 < want.sum() < len(want) or rmax == 0.2
+    assert np.array_equal(got, want)
