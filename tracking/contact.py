@@ -207,7 +207,15 @@ def near_wall_flags(points, tets, rmax, wall_ids, tlo, thi, w_origin, w_inv_h, w
             for j in range(j0, j1 + 1):
                 for k in range(k0, k1 + 1):
                     reached[(i * g_dims[1] + j) * g_dims[2] + k] = True
-    cells = np.flatnonzero(reached)
+    n_reached = 0
+    for b in range(nb):  # (not np.flatnonzero: loading a cached kernel that calls it imports numba.np.arraymath,
+        n_reached += reached[b]  # and with it scipy.linalg, 0.45 s of every run)
+    cells = np.empty(n_reached, dtype=np.int64)
+    n_reached = 0
+    for b in range(nb):
+        if reached[b]:
+            cells[n_reached] = b
+            n_reached += 1
     state = np.zeros(tets.shape[0], dtype=np.int8)  # 0 not tested, 1 tested: far, 2 tested: near
     for c in numba.prange(cells.shape[0]):
         b = cells[c]

@@ -89,3 +89,34 @@ def test_cached_kernels_load_without_the_target_and_give_the_same_impact():
     assert light["compiled"] == usual["compiled"] == 12.0  # a new kernel still compiles afterwards
     fallback = _light("fallback")
     assert fallback["target_built"] is True and fallback["result"] == usual["result"]
+
+
+TRACK = """
+import json, sys
+import numpy as np
+from bouncestick.jit_start import load_cached_kernels_without_target
+load_cached_kernels_without_target()
+from tracking import FlowField, Tracker, meshgen
+m = meshgen.box((4, 4, 4), jitter=0.05, seed=1)
+m.point_data["U"] = np.tile([1.0, 0.2, 0.0], (len(m.points), 1))
+flow = FlowField.from_meshio(m, velocity="U")
+kinds = dict.fromkeys(flow.patch_names, "wall") | {"-x": "inlet", "+x": "outlet"}
+X = np.random.default_rng(2).uniform(0.1, 0.9, (50, 3))
+res = Tracker(flow, patch_types=kinds).run(X, 20e-6, 2500.0, max_time=0.5)
+print(json.dumps({"counts": res.counts, "arraymath": "numba.np.arraymath" in sys.modules,
+                  "scipy_linalg": "scipy.linalg" in sys.modules}))
+"""
+
+
+def test_a_warm_tracking_run_loads_its_kernels_without_numbas_array_math():
+    """Loading a cached kernel rebuilds its environment by importing the modules its code refers to: a kernel that
+    called np.flatnonzero made every run import numba.np.arraymath and with it scipy.linalg (0.45 s, 17 MB).
+    A warm run of the tracker (mesh, near-wall flags, location, push, interpolation) imports neither."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    runs = [subprocess.run([sys.executable, "-c", TRACK], capture_output=True, text=True, env=env, timeout=900)
+            for _ in range(2)]  # the first fills numba's cache if this checkout has not compiled the tracker yet
+    for out in runs:
+        assert out.returncode == 0, out.stderr
+    warm = json.loads(runs[1].stdout.strip().splitlines()[-1])
+    assert sum(warm["counts"].values()) == 50
+    assert warm["arraymath"] is False and warm["scipy_linalg"] is False
