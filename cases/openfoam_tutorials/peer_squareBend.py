@@ -10,7 +10,7 @@ inside the inlet (x = -49 mm, 30 <= y <= 70 mm, |z| <= 20 mm) at (10, 0, 0) m/s,
 field (air: rho 1.2 kg/m3, nu 1.5e-5 m2/s): sphereDrag (OpenFOAM) / schiller_naumann (ours), no gravity,
 analytical integration with u frozen over a step, maxCo / courant 0.3, cellPoint interpolation (ours from the
 case folder); walls stick, inlet and outlet let parcels escape. Our peak memory is that of a cloud that crosses
-the whole mesh: every tet record it enters is paged in (12 tets per hexahedron, 256 bytes each: 344 MB for
+the whole mesh: every tet record it enters is paged in (12 tets per hexahedron, 128 bytes each: 172 MB for
 this mesh; docs/tracking.md).
 """
 
