@@ -16,6 +16,7 @@ from bouncestick.model import check_integrator_options
 from tracking import FlowField, Sutherland, Tracker
 from tracking.errors import FlowFieldError, PatchError
 from tracking.flow import UNCOVERED
+from tracking.gas import AIR_GAS_CONSTANT, KineticMeanFreePath
 from tracking.walls import Restitution, Specular, Stick
 
 from .deposition import face_surface
@@ -51,6 +52,17 @@ def _viscosity(v):
     if isinstance(v, dict):  # law = "sutherland" (coupling.scene checked the keys)
         return Sutherland(v.get("As"), v.get("Ts"), v.get("temperature", "T"))
     return v
+
+
+def _mean_free_path(scene: Scene):
+    """[physics] mean_free_path as the Tracker takes it: a number, or the kinetic law on the temperature array
+    named in the table, else the one of the viscosity's Sutherland law, else [flow] temperature, else "T"."""
+    v = scene.physics["mean_free_path"]
+    if not isinstance(v, dict):
+        return v
+    visc = scene.flow["viscosity"]
+    default_t = (visc.get("temperature", "T") if isinstance(visc, dict) else None) or scene.flow["temperature"] or "T"
+    return KineticMeanFreePath(v.get("gas_constant", AIR_GAS_CONSTANT), v.get("temperature", default_t))
 
 
 def _read_flow(f, cdp) -> FlowField:
@@ -199,7 +211,7 @@ def make_tracker(scene: Scene, flow: FlowField, types: dict, models: dict, seed:
     ph, nu = scene.physics, scene.numerics
     return Tracker(
         flow, patch_types=types, drag=ph["drag"], slip_correction=ph["slip_correction"],
-        mean_free_path=ph["mean_free_path"], gravity=ph["gravity"], lift="saffman_mei" if ph["lift"] else None,
+        mean_free_path=_mean_free_path(scene), gravity=ph["gravity"], lift="saffman_mei" if ph["lift"] else None,
         magnus=ph["magnus"], rotational_drag=ph["magnus"], wall_models=models, scheme=nu["integrator"],
         courant=nu["courant"], tol=nu["tolerance"], max_time=nu["max_time"], max_steps=nu["max_steps"],
         dispersion=None if ph["dispersion"] == "none" else ph["dispersion"],

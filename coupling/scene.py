@@ -83,6 +83,29 @@ def _viscosity(v):
     return None
 
 
+#: [physics] mean_free_path = { law = ... }: the laws and their keys (tracking/gas.py)
+MEAN_FREE_PATH_LAWS = {"kinetic": {"gas_constant", "temperature"}}
+
+
+def _mean_free_path(v):
+    """[physics] mean_free_path: a number (m), or { law = "kinetic", gas_constant, temperature }."""
+    if not isinstance(v, dict):
+        return positive(v)
+    law = v.get("law")
+    if law not in MEAN_FREE_PATH_LAWS:
+        return f"as a table needs law = one of {', '.join(map(repr, MEAN_FREE_PATH_LAWS))}"
+    unknown = sorted(set(v) - MEAN_FREE_PATH_LAWS[law] - {"law"})
+    if unknown:
+        return f"has the unknown key {unknown[0]!r} (known: law, {', '.join(sorted(MEAN_FREE_PATH_LAWS[law]))})"
+    r = v.get("gas_constant", 1.0)
+    if isinstance(r, bool) or not isinstance(r, int | float) or not (math.isfinite(r) and r > 0):
+        return "gas_constant must be a number > 0 (J/kg/K; air 287.05)"
+    t = v.get("temperature", "T")
+    if not (isinstance(t, str) and t.strip()):
+        return "temperature must be the name of the flow's temperature array (K)"
+    return None
+
+
 def _count(v):
     return None if v >= 1 else "must be an integer >= 1 (particles per diameter class)"
 
@@ -149,7 +172,7 @@ DISTRIBUTION = {
 PHYSICS = {
     "drag": Key(str, "schiller_naumann", one_of("stokes", "schiller_naumann")),
     "slip_correction": Key(bool, True),
-    "mean_free_path": Key(float, 6.8e-8, positive),
+    "mean_free_path": Key((float, dict), 6.8e-8, _mean_free_path),
     "gravity": Key(list, None, vector3),
     "lift": Key(bool, False),
     "magnus": Key(bool, False),

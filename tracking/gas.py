@@ -1,10 +1,14 @@
-"""Gas viscosity that varies through the flow: Sutherland's law on the flow's temperature field.
+"""Gas properties that vary through the flow: Sutherland's viscosity and the kinetic mean free path on the flow's
+temperature field.
 
 A compressible solver (OpenFOAM's rhoSimpleFoam, rhoPimpleFoam, ...) writes U, p, T and rho but not the
 viscosity, which it evaluates from T with the transport model of ``constant/thermophysicalProperties``.  A hot
 gas-turbine flow at 1000 K has 2.3 times the viscosity of air at room temperature, so the drag of a constant
 viscosity would be wrong by that factor.  ``Sutherland`` gives the viscosity at every point of the field from
 its temperature array, with the coefficients given or read from the case (``read_openfoam_sutherland``).
+The slip correction's mean free path grows with the temperature and falls with the pressure (0.066 um in air at
+293 K and 1 bar, 0.28 um at 1000 K): ``KineticMeanFreePath`` gives it at every point from the flow's viscosity,
+density and temperature.
 """
 
 from __future__ import annotations
@@ -54,6 +58,37 @@ class Sutherland:
         where = f" from {self.source}" if self.source else ""
         return (f"viscosity: Sutherland's law on the temperature array {self.temperature!r}, As = {self.As:g} "
                 f"Pa s/K^0.5, Ts = {self.Ts:g} K{where}")
+
+
+#: specific gas constant of dry air, R / M with R = 8.314462618 J/mol/K and M = 28.9647 g/mol [J/kg/K]
+AIR_GAS_CONSTANT = 287.05
+
+
+@dataclass(frozen=True)
+class KineticMeanFreePath:
+    """The gas mean free path from kinetic theory, lambda = mu / (0.4987445 rho c), c = sqrt(8 R_s T / pi) the mean
+    molecular speed (Jennings 1988, J. Aerosol Sci. 19, 159: lambda = sqrt(pi/8) mu / (0.4987445 sqrt(p rho)),
+    with the ideal gas p = rho R_s T), from the flow's viscosity, density and temperature at each point.
+    gas_constant: R_s [J/kg/K], air's by default; temperature: the name of the flow's temperature array (K).
+    Air at 296.15 K and 101.325 kPa (mu = 1.8325e-5 Pa s): 0.0662 um (Allen & Raabe 1985 give 0.0673 um).
+
+    >>> law = KineticMeanFreePath()
+    >>> rho = 101325.0 / (AIR_GAS_CONSTANT * 296.15)
+    >>> print(f"{law.mean_free_path(1.8325e-5, rho, 296.15) * 1e6:.4f} um")
+    0.0662 um
+    """
+
+    gas_constant: float = AIR_GAS_CONSTANT
+    temperature: str = "T"
+
+    def mean_free_path(self, mu, rho, T):
+        """lambda [m] from mu [Pa s], rho [kg/m3] and T [K] (numbers or arrays)."""
+        c = np.sqrt(8.0 * self.gas_constant * np.asarray(T, dtype=np.float64) / np.pi)
+        return mu / (0.4987445 * rho * c)
+
+    def describe(self) -> str:
+        return (f"mean free path: kinetic, mu / (0.4987445 rho sqrt(8 R_s T / pi)) on the temperature array "
+                f"{self.temperature!r}, R_s = {self.gas_constant:g} J/kg/K")
 
 
 def read_openfoam_sutherland(case_dir: str) -> tuple[float, float, str]:

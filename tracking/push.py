@@ -76,7 +76,8 @@ WALL, INLET, OUTLET, SYMMETRY, PERIODIC = 0, 1, 2, 3, 4
 PATCH_TYPES = {"wall": WALL, "inlet": INLET, "outlet": OUTLET, "symmetry": SYMMETRY, "periodic": PERIODIC}
 # integer parameters
 (IP_DRAG, IP_SLIP, IP_GRAV, IP_SAFF, IP_MAGNUS, IP_ROT, IP_SCHEME, IP_MAXSTEPS, IP_MAXBOUNCE, IP_INTERP,
- IP_RHOCOL, IP_MUCOL, IP_HASWALL, IP_DISP, IP_DLIFE, IP_SEED, IP_THERM, IP_THPH, IP_BROWN, N_IP) = range(20)
+ IP_RHOCOL, IP_MUCOL, IP_HASWALL, IP_DISP, IP_DLIFE, IP_SEED, IP_THERM, IP_THPH, IP_BROWN, IP_MFPCOL,
+ N_IP) = range(21)
 # float parameters
 (FP_COURANT, FP_TAULIM, FP_MAXDT, FP_TEND, FP_TOL, FP_MFP, FP_RHO, FP_MU, FP_GX, FP_GY, FP_GZ, FP_DTSCALE,
  FP_KG, FP_CPG, FP_KP, N_FP) = range(16)
@@ -140,6 +141,8 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
         grav, haswall = ip[IP_GRAV] > 0, ip[IP_HASWALL] > 0
         maxsteps, maxbounce = ip[IP_MAXSTEPS], ip[IP_MAXBOUNCE]
         rhocol, mucol = ip[IP_RHOCOL], ip[IP_MUCOL]
+        mfpcol = ip[IP_MFPCOL]  # >= 0: the mean free path is the props column mfpcol (tracking.gas.KineticMeanFreePath)
+        slip_on = ip[IP_SLIP] > 0
         need_grad = (scheme > 0 or saff or magnus or rot) and interp == 0
         courant, taulim, maxdt, tend, tol = fp[FP_COURANT], fp[FP_TAULIM], fp[FP_MAXDT], fp[FP_TEND], fp[FP_TOL]
         rho0, mu0, gx, gy, gz = fp[FP_RHO], fp[FP_MU], fp[FP_GX], fp[FP_GY], fp[FP_GZ]
@@ -147,7 +150,7 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
         d = diam[p]
         r = 0.5 * d
         rp = rhop[p]
-        cc = cunningham(d, mfp) if ip[IP_SLIP] > 0 else 1.0
+        cc = cunningham(d, mfp) if slip_on else 1.0
         # what does not change along the path when the gas properties are constant: the Stokes time and the
         # buoyant gravity (the same expressions as in the step, evaluated once; bit for bit the same values)
         tau_st = stokes_tau(rp, d, cc, mu0)
@@ -241,6 +244,10 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                     c = mucol
                     mu = (lam[0] * props[tets[k, 0], c] + lam[1] * props[tets[k, 1], c]
                           + lam[2] * props[tets[k, 2], c] + lam[3] * props[tets[k, 3], c])
+                if mfpcol >= 0:
+                    c = mfpcol
+                    mfp = (lam[0] * props[tets[k, 0], c] + lam[1] * props[tets[k, 1], c]
+                           + lam[2] * props[tets[k, 2], c] + lam[3] * props[tets[k, 3], c])
                 if need_grad:
                     for q in range(3):
                         for m in range(3):
@@ -259,6 +266,8 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                     rho = props[c, rhocol]
                 if mucol >= 0:
                     mu = props[c, mucol]
+                if mfpcol >= 0:
+                    mfp = props[c, mfpcol]
             if disp > 0:  # the fluid velocity seen is U + u'
                 if disp == 1:
                     if tleft <= 0.0:  # a new eddy (Gosman & Ioannides 1983): u' ~ N(0, 2k/3), lifetime tau_e
@@ -285,7 +294,10 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                 c1 = _cycles()
             s0, s1, s2 = u[0] - v[0], u[1] - v[1], u[2] - v[2]
             slip = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
-            tau = drag_tau_st(drag, tau_st if mucol < 0 else stokes_tau(rp, d, cc, mu), d, rho, mu, slip)
+            if mfpcol >= 0 and slip_on:  # the slip correction at the local mean free path
+                cc = cunningham(d, mfp)
+            tau = drag_tau_st(drag, tau_st if mucol < 0 and mfpcol < 0 else stokes_tau(rp, d, cc, mu), d, rho, mu,
+                              slip)
             if new_e:  # the interaction ends at the eddy's death or when the particle has crossed it
                 tleft = interaction_time(tau_e, tk, tau, slip)
                 new_e = False

@@ -9,10 +9,11 @@ import numpy as np
 from . import push as K
 from .contact import WallIndex
 from .dispersion import LIFETIMES, MODELS, DispersionState, build_table, check_model
-from .errors import InputError
+from .errors import FlowFieldError, InputError
 from .fates import ACTIVE, ESCAPED, LOST, STUCK, ImpactLog, TrackResult
 from .flow import _interp
 from .forces import DRAG_MODELS
+from .gas import KineticMeanFreePath
 from .integrate import SCHEMES
 from .locate import RECORD_WIDTH, record_neighbours, record_vertices
 from .periodic import PeriodicPair, kernel_table, resolve_pairs
@@ -24,7 +25,9 @@ class Tracker:
     """Lagrangian tracker on a frozen :class:`~tracking.FlowField`.
 
     patch_types: {patch: 'wall'|'inlet'|'outlet'|'symmetry'} (overrides types read from the case).
-    drag: 'stokes' | 'schiller_naumann' | None;  slip_correction: Cunningham factor on the drag.
+    drag: 'stokes' | 'schiller_naumann' | None;  slip_correction: Cunningham factor on the drag, with the gas
+    mean free path mean_free_path [m], or at each point from the flow's viscosity, density and temperature with a
+    tracking.gas.KineticMeanFreePath (the thermophoretic Knudsen number uses the same).
     gravity: vector [m/s2] or None (buoyancy included).  lift: 'saffman_mei' or None.
     magnus: spin lift (Oesterle & Bui Dinh);  rotational_drag: spin decay (Dennis et al.); either one
     makes spin a state variable.
@@ -79,9 +82,12 @@ class Tracker:
             raise InputError(f"scheme={scheme!r}: choose one of {sorted(SCHEMES)}")
         if lift not in (None, "saffman_mei"):
             raise InputError(f"lift={lift!r}: choose 'saffman_mei' or None")
-        for name, val in (("courant", courant), ("tol", tol), ("mean_free_path", mean_free_path)):
-            if not (np.isfinite(val) and val > 0):
-                raise InputError(f"{name} must be a positive number, got {val!r}")
+        mfp_law = mean_free_path if isinstance(mean_free_path, KineticMeanFreePath) else None
+        for name, val in (("courant", courant), ("tol", tol), ("mean_free_path", 1.0 if mfp_law else mean_free_path)):
+            if isinstance(val, bool) or not isinstance(val, int | float | np.number) or not (
+                    np.isfinite(val) and val > 0):
+                raise InputError(f"{name} must be a positive number, got {val!r}"
+                                 + (" or a tracking.gas.KineticMeanFreePath" if name == "mean_free_path" else ""))
         if not (max_time > 0):  # inf allowed: no time limit
             raise InputError(f"max_time must be > 0 s (or inf), got {max_time!r}")
         for name, val in (("max_steps", max_steps), ("max_bounces", max_bounces)):
@@ -124,12 +130,18 @@ class Tracker:
         fp[K.FP_MAXDT] = np.inf if max_step is None else float(max_step)
         fp[K.FP_TEND] = float(max_time)
         fp[K.FP_TOL] = tol
-        fp[K.FP_MFP] = mean_free_path
+        fp[K.FP_MFP] = 0.0 if mfp_law else mean_free_path
         fp[K.FP_RHO] = flow.density if isinstance(flow.density, float) else 1.0
         fp[K.FP_MU] = flow.viscosity if isinstance(flow.viscosity, float) else 1.0
         if gravity is not None:
             fp[K.FP_GX:K.FP_GZ + 1] = np.asarray(gravity, dtype=float).reshape(3)
         self.ip, self.fp = ip, fp
+        # the gas tables the push interpolates: the flow's density and viscosity columns, and the mean free path's
+        self.props = flow.props if flow.props.size else np.zeros((1, 1))
+        self.gas_notes = []
+        ip[K.IP_MFPCOL] = -1
+        if mfp_law is not None:
+            self._mean_free_path_table(mfp_law)
         self.record_impacts = record_impacts
         self.profile = bool(profile)
         tm = flow.mesh
@@ -206,6 +218,30 @@ class Tracker:
                                                                 for p, r in zip(self.periodic, rows, strict=True)],
                                                          walls)
 
+    def _mean_free_path_table(self, law):
+        """The mean free path at the flow's points (or cells) from its viscosity, density and temperature, as a
+        column of the push's gas table (tracking.gas.KineticMeanFreePath)."""
+        flow = self.flow
+        if isinstance(law.gas_constant, bool) or not isinstance(law.gas_constant, int | float | np.number) or not (
+                np.isfinite(law.gas_constant) and law.gas_constant > 0):
+            raise InputError(f"mean_free_path: gas_constant must be a number > 0 (J/kg/K), got {law.gas_constant!r}")
+        try:
+            T = np.asarray(flow.array(law.temperature, 1), dtype=np.float64).reshape(-1)
+        except FlowFieldError as exc:
+            raise InputError(f"mean_free_path: the kinetic law needs the gas temperature: {exc}") from None
+        if np.any(T <= 0):
+            raise InputError(f"mean_free_path: temperature array {law.temperature!r} in {flow.source} has "
+                             f"non-positive values (min {T.min():g} K); the kinetic law needs kelvin")
+
+        def column(value):
+            return flow.props[:, value] if isinstance(value, int) else np.full(len(T), float(value))
+
+        lam = law.mean_free_path(column(flow.viscosity), column(flow.density), T)
+        self.props = np.ascontiguousarray(np.column_stack([flow.props, lam]) if flow.props.size else lam[:, None])
+        self.ip[K.IP_MFPCOL] = self.props.shape[1] - 1
+        self.gas_notes.append(f"{law.describe()}: {lam.min():.4g}..{lam.max():.4g} m at {T.min():.5g}.."
+                              f"{T.max():.5g} K")
+
     def _thermophoresis(self, temperature, kp):
         """Switch the Talbot et al. (1980) force on: the push takes grad T in each tet and k_p from fp."""
         if temperature is None:
@@ -280,7 +316,7 @@ class Tracker:
         near = W.near_wall(flow.mesh.points, self.rec_tets, 0.5 * float(d.max()) if n else 0.0, flow.grid)
         wg, lg = W.grid, flow.grid
         U = flow.U
-        props = flow.props if flow.props.size else np.zeros((1, 1))
+        props = self.props
         impacts = []
         prof = np.zeros((n if self.profile else 0, 3), dtype=np.int64)
         n_batches = 0

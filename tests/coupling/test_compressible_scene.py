@@ -76,3 +76,27 @@ def test_comparison_models_refuse_temperature_tables_by_name(tmp_path, model):
                                          r"has temperature tables \(youngs_modulus, yield_stress\): use model = "
                                          r'"dem"'):
         run_scene(hot_dust(tmp_path, model, model), progress=None)
+
+
+def test_kinetic_mean_free_path_in_a_scene(tmp_path):
+    """[physics] mean_free_path = { law = "kinetic" } on the hot squareBend: the law takes the Sutherland law's
+    temperature array and says so, with the range of lambda over the field (880-1020 K at 1.1-2.1 bar: 0.13-0.27 um,
+    2-4x room air's 0.068 um); every grain ends in a counted fate; a table with an unknown key is refused by name."""
+    from coupling.scene import SceneError
+
+    text = hot_bend_scene(tmp_path / "kinetic", count=6).replace(
+        "[wall]", '[physics]\nmean_free_path = { law = "kinetic" }\n[wall]')
+    path = tmp_path / "kinetic.toml"
+    path.write_text(text)
+    run_scene(load_scene(path), progress=None)
+    s = json.loads((tmp_path / "kinetic" / "summary.json").read_text())
+    f = s["fates"]
+    assert f["stuck"] + f["escaped"] + f["active"] + f["lost"] == s["injected"] == 18 and f["lost"] == 0
+    (note,) = [n for n in s["notes"] if n.startswith("mean free path: kinetic")]
+    assert "temperature array 'T'" in note and "R_s = 287.05 J/kg/K" in note
+    lo, hi = (float(x) for x in note.split(": ")[-1].split(" m at")[0].split(".."))
+    assert 0.12e-6 < lo < hi < 0.30e-6
+    path.write_text(text.replace('{ law = "kinetic" }', '{ law = "kinetic", pressure = "p" }'))
+    with pytest.raises(SceneError, match=r"mean_free_path.*unknown key 'pressure' \(known: law, gas_constant, "
+                                         r"temperature\)"):
+        load_scene(path)

@@ -1,5 +1,5 @@
-"""Sutherland's viscosity on the flow's temperature field (tracking/gas.py): the law, its coefficients read from
-an OpenFOAM case, its effect on the drag, and the errors."""
+"""Sutherland's viscosity and the kinetic mean free path on the flow's temperature field (tracking/gas.py): the
+laws, Sutherland's coefficients read from an OpenFOAM case, their effect on the drag, and the errors."""
 
 import os
 import shutil
@@ -8,13 +8,15 @@ import warnings
 import numpy as np
 import pytest
 
-from tracking import FlowField, FlowFieldError, Sutherland, Tracker, meshgen
-from tracking.gas import read_openfoam_sutherland
+from tracking import FlowField, FlowFieldError, InputError, Sutherland, Tracker, meshgen
+from tracking import push as K
+from tracking.gas import AIR_GAS_CONSTANT, KineticMeanFreePath, read_openfoam_sutherland
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 HOT = os.path.join(HERE, "..", "data", "openfoam_squarebendhot")  # rhoSimpleFoam squareBend, its make.sh
 HOT_EXPORT = os.path.join(HOT, "VTK", "openfoam_squarebendhot_129.vtm")
 WALLS = {n: "wall" for n in ("-x", "+x", "-y", "+y", "-z", "+z")}
+HOT_KINDS = {"walls": "wall", "inlet": "inlet", "outlet": "outlet"}
 
 
 def test_air_coefficients_give_the_reference_viscosity():
@@ -88,3 +90,87 @@ def test_errors_name_the_file_and_what_to_write(tmp_path):
         warnings.simplefilter("ignore")
         with pytest.raises(FlowFieldError, match="does not exist; give them"):
             FlowField.from_file(str(case), viscosity=Sutherland(), cache=False)
+
+
+def _cunningham(d, mfp):  # Davies (1945), written out
+    kn = 2 * mfp / d
+    return 1 + kn * (1.257 + 0.4 * np.exp(-1.1 / kn))
+
+
+def test_kinetic_mean_free_path_of_air():
+    """Air at 296.15 K and 101.325 kPa (mu = 1.8325e-5 Pa s): within 2 % of Allen & Raabe's (1985) 0.0673 um
+    (their mu and gas constant differ in the last digits); Jennings' (1988) form sqrt(pi/8) mu / (0.4987445
+    sqrt(p rho)) to round-off; at 1000 K and 1 bar ~0.28 um; lambda scales as 1/p at fixed T."""
+    law = KineticMeanFreePath()
+    p, T, mu = 101325.0, 296.15, 1.8325e-5
+    rho = p / (AIR_GAS_CONSTANT * T)
+    lam = law.mean_free_path(mu, rho, T)
+    assert lam == pytest.approx(0.0673e-6, rel=0.02)
+    assert lam == pytest.approx(np.sqrt(np.pi / 8) * mu / (0.4987445 * np.sqrt(p * rho)), rel=1e-13)
+    hot = law.mean_free_path(float(Sutherland(1.458e-6, 110.4).viscosity(1000.0)), 1e5 / (AIR_GAS_CONSTANT * 1e3), 1e3)
+    assert 0.26e-6 < hot < 0.30e-6
+    assert law.mean_free_path(mu, 10 * rho, T) == pytest.approx(lam / 10, rel=1e-14)
+
+
+@pytest.mark.parametrize("cell_data", [False, True])
+def test_settling_with_the_local_mean_free_path(cell_data):
+    """Stokes settling of 1 um in still gas at 1000 K with the slip correction at the local mean free path:
+    v_t = rho_p d^2 g (1 - rho/rho_p) Cc(lambda(1000 K)) / (18 mu(1000 K)), point data or cell data as given; with
+    the scene's constant lambda of room air, Cc (and v_t) is 1.48x smaller."""
+    m = meshgen.box((4, 4, 4), jitter=0.06)
+    if cell_data:
+        m.cell_data["U"] = [np.zeros((len(c.data), 3)) for c in m.cells]
+        m.cell_data["T"] = [np.full(len(c.data), 1000.0) for c in m.cells]
+    else:
+        m.point_data["U"] = np.zeros((len(m.points), 3))
+        m.point_data["T"] = np.full(len(m.points), 1000.0)
+    sutherland = Sutherland(1.458e-6, 110.4)
+    flow = FlowField.from_meshio(m, velocity="U", density=0.35, viscosity=sutherland,
+                                 cell_data_to_points=False if cell_data else None)
+    assert flow.interp_mode == int(cell_data)
+    d, rp, g = 1e-6, 2500.0, 9.81
+    mu = float(sutherland.viscosity(1000.0))
+    lam = KineticMeanFreePath().mean_free_path(mu, 0.35, 1000.0)
+    speeds = []
+    for mfp in (KineticMeanFreePath(), 6.8e-8):
+        tr = Tracker(flow, patch_types=WALLS, drag="stokes", mean_free_path=mfp, gravity=(0, 0, -g), max_time=0.01)
+        res = tr.run([[0.5, 0.5, 0.9]], d, rp, velocities=[[0, 0, 0]])
+        speeds.append(-res.velocity[0, 2])
+    vt = rp * d**2 * g * (1 - 0.35 / rp) / (18 * mu)
+    assert speeds[0] == pytest.approx(vt * _cunningham(d, lam), rel=1e-9)
+    assert speeds[1] == pytest.approx(vt * _cunningham(d, 6.8e-8), rel=1e-9)
+    assert speeds[0] / speeds[1] == pytest.approx(1.48, abs=0.01)  # lambda 0.28 um against 0.068 um
+    assert any("mean free path: kinetic" in n and "1000" in n for n in tr_notes(flow))
+
+
+def tr_notes(flow):
+    return Tracker(flow, patch_types=WALLS, mean_free_path=KineticMeanFreePath()).gas_notes
+
+
+def test_mean_free_path_table_is_the_law_at_the_points():
+    """The compressible tutorial (rho and Sutherland's mu on T): the push's gas table gets a column with the law at
+    every tet point, from that point's mu, rho and T."""
+    flow = FlowField.from_file(HOT, density="rho", viscosity=Sutherland(), cache=False)
+    law = KineticMeanFreePath()
+    tr = Tracker(flow, patch_types=HOT_KINDS, mean_free_path=law)
+    c = tr.ip[K.IP_MFPCOL]
+    assert c == tr.props.shape[1] - 1 == 2
+    T = flow.array("T").reshape(-1)
+    want = law.mean_free_path(flow.props[:, flow.viscosity], flow.props[:, flow.density], T)
+    assert np.array_equal(tr.props[:, c], want)
+    assert 0.12e-6 < want.min() and want.max() < 0.30e-6  # 880-1020 K at 1.1-2.1 bar (p = rho R_s T)
+    assert np.array_equal(Tracker(flow, patch_types=HOT_KINDS).props, flow.props)  # off: the flow's table
+
+
+def test_mean_free_path_errors():
+    m = meshgen.box((3, 3, 3))
+    m.point_data["U"] = np.zeros((len(m.points), 3))
+    flow = FlowField.from_meshio(m, velocity="U")
+    with pytest.raises(InputError, match="mean_free_path: the kinetic law needs the gas temperature.*'T' not found"):
+        Tracker(flow, patch_types=WALLS, mean_free_path=KineticMeanFreePath())
+    m.point_data["T"] = np.full(len(m.points), 300.0)
+    flow = FlowField.from_meshio(m, velocity="U")
+    with pytest.raises(InputError, match="gas_constant must be a number > 0"):
+        Tracker(flow, patch_types=WALLS, mean_free_path=KineticMeanFreePath(gas_constant=-1.0))
+    with pytest.raises(InputError, match="mean_free_path must be a positive number.*KineticMeanFreePath"):
+        Tracker(flow, patch_types=WALLS, mean_free_path="kinetic")
