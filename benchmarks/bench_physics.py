@@ -13,6 +13,8 @@ Configurations (each one switch on, everything else as 'off'):
   thermophoresis  + the Talbot et al. (1980) force in the gas temperature gradient ([physics] thermophoresis;
             it needs the gas temperature, so heating is on too)
   brownian  + Brownian motion (Li & Ahmadi 1992; [physics] brownian; at the gas temperature, so heating is on too)
+  kinetic_mfp  + the slip correction at the local mean free path ([physics] mean_free_path = { law = "kinetic" };
+            on the gas temperature, without heating the particles)
 
 The mesh and flow are bench_tracking.py's (Kuhn-split box, 3-D Taylor-Green cell, 10 m/s in a 0.1 m box, walls
 all round, 10 um particles of 2500 kg/m3), with a RANS-like turbulence field added, k = 1.5 (0.1 |U|)^2 + 0.01
@@ -42,6 +44,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from bench_tracking import box_mesh, taylor_green  # noqa: E402
 
 from tracking import FlowField, Restitution, Tracker  # noqa: E402
+from tracking.gas import KineticMeanFreePath  # noqa: E402
 
 HEAT_CAPACITY, T0, K_P = 800.0, 300.0, 1.4  # particles: J/kg/K, K at the start, W/m/K
 #: configuration -> (extra Tracker keywords, extra run keywords)
@@ -54,6 +57,7 @@ CONFIGS = {
                        {"temperatures": T0, "heat_capacity": HEAT_CAPACITY}),
     "brownian": ({"temperature": "T", "brownian": True, "seed": 1},
                  {"temperatures": T0, "heat_capacity": HEAT_CAPACITY}),
+    "kinetic_mfp": ({"mean_free_path": KineticMeanFreePath()}, {}),
 }
 
 
