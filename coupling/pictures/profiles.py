@@ -415,9 +415,12 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
     unit, factor = length_unit(max(p.length for p in profiles))
     kinds = [k for k in ("angle", "arc_length", "signed_arc_length", "axial_distance", "duct_distance")
              if any(p.kind == k for p in profiles)]
-    # margins [in]: tick labels and titles left and right, the title on top, x label and legend under each
-    fig, axes = new_figure(8.5, 4.3 * len(kinds), left=0.85, right=0.95, top=0.4, bottom=1.0, rows=len(kinds),
-                           gap=1.15)
+    # margins [in]: tick labels and titles left and right, the title on top, x label and legend under each (two
+    # columns: a colour per wall, then up to three line styles; ~0.2 in per row of the legend at 8 pt)
+    legend_rows = max(-(-(sum(p.kind == k for p in profiles) + 3) // 2) for k in kinds)
+    under = 0.56 + 0.2 * legend_rows
+    fig, axes = new_figure(8.5, (3.3 + under) * len(kinds), left=0.85, right=0.95, top=0.4, bottom=under,
+                           rows=len(kinds), gap=under + 0.15)
     colours = rcParams["axes.prop_cycle"].by_key()["color"]
     several = {p.patch for p in profiles if p.chain > 0}
     for ax, kind in zip(axes, kinds, strict=True):
@@ -446,17 +449,21 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
                 if second in p.columns:
                     twin.plot(x, p.columns[second] / 10.0**right, color=grey, lw=1.0, ls="--")
             handles.append(Line2D([], [], color=colour, lw=1.8, label=label))
-        handles += [Line2D([], [], color="k", lw=1.8, label=field.replace("_", " ") + " (left)"),
-                    Line2D([], [], color="0.55" if len(these) == 1 else "k", lw=1.0, ls="--",
-                           label=second.replace("_", " ") + " (right)")]
+        # the line styles, one entry each (a solid black "left" entry beside a bold black "bins" one read as two
+        # curves that the plot does not have): bold = the left axis's field in bins, faint = per row, dashed = right
+        name = field.replace("_", " ")
         if binned_walls:
+            handles.append(Line2D([], [], color="k", lw=2.0, label=(
+                f"{name} (left), in {', '.join(str(b) for b, _ in binned_walls)} even bins "
+                f"({', '.join(f'{n:.2g}' for _, n in binned_walls)} stuck particles per bin)")))
             widths = {q.row_width for q in these}
             row = ("per wall face" if widths == {None} else
                    f"per {max(w for w in widths if w) / factor:.2g} {unit} of duct")
-            handles.append(Line2D([], [], color="k", lw=0.8, alpha=0.35, label=row))
-            handles.append(Line2D([], [], color="k", lw=2.0, label=(
-                f"in {', '.join(str(b) for b, _ in binned_walls)} even bins "
-                f"({', '.join(f'{n:.2g}' for _, n in binned_walls)} stuck particles per bin)")))
+            handles.append(Line2D([], [], color="k", lw=0.8, alpha=0.35, label=f"{name} {row}"))
+        else:
+            handles.append(Line2D([], [], color="k", lw=1.8, label=name + " (left)"))
+        handles.append(Line2D([], [], color="0.55" if len(these) == 1 else "k", lw=1.0, ls="--",
+                              label=second.replace("_", " ") + " (right)"))
         ax.set_xlabel(_x_label(kind, unit))
         ax.set_ylabel(scaled_label(field_label(field), left))
         twin.set_ylabel(scaled_label(field_label(second), right))
@@ -467,7 +474,7 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
             ax.set_xticks(np.arange(-180, 181, 45))
         ax.grid(True, alpha=0.3)
         # under the axes: a legend inside would hide the peaks it names
-        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=min(len(handles), 4),
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2,
                   fontsize=8, frameon=False)
     injected, stuck = particle_counts(dep)
     count = f": {stuck:,} of {injected:,} particles stuck" if injected else ""

@@ -275,6 +275,30 @@ def test_binned_profile_is_the_area_weighted_mean_of_its_faces():
     assert binned_profile(coarse, ["stuck_mass_per_area"]) == (None, {})
 
 
+def test_profile_legend_names_each_line_style_once_and_fits_the_figure(tmp_path, monkeypatch):
+    """Two binned walls: the legend has a colour per wall and one entry per line style (bold: the left axis's
+    field in bins, faint: per face, dashed: the right axis), no two entries drawn alike (a solid black "left"
+    entry beside a bold black "bins" one read as two curves that the plot does not have), and it lies inside the
+    figure (four columns of long labels ran off both sides)."""
+    import coupling.pictures.profiles as profiles
+
+    figures = []
+    monkeypatch.setattr(profiles, "save", lambda fig, path: figures.append(fig))
+    plot_profiles(channel(n=400), tmp_path / "profile.png")
+    fig = figures[0]
+    fig.canvas.draw()
+    legend = fig.axes[0].get_legend()
+    lines = legend.get_lines()
+    looks = [(str(line.get_color()), line.get_linewidth(), line.get_linestyle(), line.get_alpha()) for line in lines]
+    assert len(set(looks)) == len(looks) == 2 + 3
+    labels = [t.get_text() for t in legend.get_texts()]
+    assert labels[:2] == ["lowerWall", "upperWall"]
+    assert labels[2].startswith("stuck mass per area (left), in ") and "even bins" in labels[2]
+    assert labels[3] == "stuck mass per area per wall face" and labels[4] == "impacts per area (right)"
+    box, page = legend.get_window_extent(), fig.bbox
+    assert page.x0 <= box.x0 and box.x1 <= page.x1 and page.y0 <= box.y0 and box.y1 <= page.y1
+
+
 # ---- capture efficiency -----------------------------------------------------------------------------------
 
 def test_wilson_interval_hand_values():
