@@ -59,51 +59,44 @@ def _flow_property(unit):
 
 #: [flow] viscosity = { law = ... }: the laws and their keys (tracking/gas.py)
 VISCOSITY_LAWS = {"sutherland": {"As", "Ts", "temperature"}}
+#: [physics] mean_free_path = { law = ... }: the laws and their keys (tracking/gas.py)
+MEAN_FREE_PATH_LAWS = {"kinetic": {"gas_constant", "temperature"}}
+
+
+def _law_table(v, laws, numbers):
+    """What every { law = ... } table must satisfy: a known law, only its keys, ``numbers`` (key: unit) > 0
+    where given, a temperature array name where given; the error, or None."""
+    law = v.get("law")
+    if law not in laws:
+        return f"as a table needs law = one of {', '.join(map(repr, laws))}"
+    unknown = sorted(set(v) - laws[law] - {"law"})
+    if unknown:
+        return f"has the unknown key {unknown[0]!r} (known: law, {', '.join(sorted(laws[law]))})"
+    for key, unit in numbers.items():
+        x = v.get(key, 1.0)
+        if isinstance(x, bool) or not isinstance(x, int | float) or not (math.isfinite(x) and x > 0):
+            return f"{key} must be a number > 0 ({unit})"
+    t = v.get("temperature", "T")
+    if not (isinstance(t, str) and t.strip()):
+        return "temperature must be the name of the flow's temperature array (K)"
+    return None
 
 
 def _viscosity(v):
     """[flow] viscosity: a number (Pa s), an array name, or { law = "sutherland", As, Ts, temperature }."""
     if not isinstance(v, dict):
         return _flow_property("Pa s")(v)
-    law = v.get("law")
-    if law not in VISCOSITY_LAWS:
-        return f"as a table needs law = one of {', '.join(map(repr, VISCOSITY_LAWS))}"
-    unknown = sorted(set(v) - VISCOSITY_LAWS[law] - {"law"})
-    if unknown:
-        return f"has the unknown key {unknown[0]!r} (known: law, {', '.join(sorted(VISCOSITY_LAWS[law]))})"
-    if ("As" in v) != ("Ts" in v):
-        return "needs both As (Pa s/K^0.5) and Ts (K), or neither (then read from the OpenFOAM case)"
-    for key in ("As", "Ts"):
-        x = v.get(key, 1.0)
-        if isinstance(x, bool) or not isinstance(x, int | float) or not (math.isfinite(x) and x > 0):
-            return f"{key} must be a number > 0"
-    t = v.get("temperature", "T")
-    if not (isinstance(t, str) and t.strip()):
-        return "temperature must be the name of the flow's temperature array (K)"
-    return None
-
-
-#: [physics] mean_free_path = { law = ... }: the laws and their keys (tracking/gas.py)
-MEAN_FREE_PATH_LAWS = {"kinetic": {"gas_constant", "temperature"}}
+    err = _law_table(v, VISCOSITY_LAWS, {"As": "Pa s/K^0.5", "Ts": "K"})
+    if err is None and ("As" in v) != ("Ts" in v):
+        err = "needs both As (Pa s/K^0.5) and Ts (K), or neither (then read from the OpenFOAM case)"
+    return err
 
 
 def _mean_free_path(v):
     """[physics] mean_free_path: a number (m), or { law = "kinetic", gas_constant, temperature }."""
     if not isinstance(v, dict):
         return positive(v)
-    law = v.get("law")
-    if law not in MEAN_FREE_PATH_LAWS:
-        return f"as a table needs law = one of {', '.join(map(repr, MEAN_FREE_PATH_LAWS))}"
-    unknown = sorted(set(v) - MEAN_FREE_PATH_LAWS[law] - {"law"})
-    if unknown:
-        return f"has the unknown key {unknown[0]!r} (known: law, {', '.join(sorted(MEAN_FREE_PATH_LAWS[law]))})"
-    r = v.get("gas_constant", 1.0)
-    if isinstance(r, bool) or not isinstance(r, int | float) or not (math.isfinite(r) and r > 0):
-        return "gas_constant must be a number > 0 (J/kg/K; air 287.05)"
-    t = v.get("temperature", "T")
-    if not (isinstance(t, str) and t.strip()):
-        return "temperature must be the name of the flow's temperature array (K)"
-    return None
+    return _law_table(v, MEAN_FREE_PATH_LAWS, {"gas_constant": "J/kg/K; air 287.05"})
 
 
 def _count(v):
