@@ -70,12 +70,12 @@ class KineticMeanFreePath:
     molecular speed (Jennings 1988, J. Aerosol Sci. 19, 159: lambda = sqrt(pi/8) mu / (0.4987445 sqrt(p rho)),
     with the ideal gas p = rho R_s T), from the flow's viscosity, density and temperature at each point.
     gas_constant: R_s [J/kg/K], air's by default; temperature: the name of the flow's temperature array (K).
-    Air at 296.15 K and 101.325 kPa (mu = 1.8325e-5 Pa s): 0.0662 um (Allen & Raabe 1985 give 0.0673 um).
+    Air at 296.15 K and 101.325 kPa (mu = 1.8325e-5 Pa s): 0.0663 um (Allen & Raabe 1985 give 0.0673 um).
 
     >>> law = KineticMeanFreePath()
     >>> rho = 101325.0 / (AIR_GAS_CONSTANT * 296.15)
     >>> print(f"{law.mean_free_path(1.8325e-5, rho, 296.15) * 1e6:.4f} um")
-    0.0662 um
+    0.0663 um
     """
 
     gas_constant: float = AIR_GAS_CONSTANT
