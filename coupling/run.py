@@ -15,6 +15,7 @@ from bouncestick.errors import InputError
 from bouncestick.model import check_integrator_options
 from tracking import FlowField, Sutherland, Tracker
 from tracking.errors import FlowFieldError, PatchError
+from tracking.errors import InputError as TrackingInputError
 from tracking.flow import UNCOVERED
 from tracking.gas import AIR_GAS_CONSTANT, KineticMeanFreePath
 from tracking.walls import Restitution, Specular, Stick
@@ -209,6 +210,15 @@ def _progress(done: int, total: int, impacts: int, t0: float, stream) -> None:
 def make_tracker(scene: Scene, flow: FlowField, types: dict, models: dict, seed: int) -> Tracker:
     """The run's tracker, from the scene's [physics] and [numerics]."""
     ph, nu = scene.physics, scene.numerics
+    try:
+        return _tracker(scene, flow, types, models, seed, ph, nu)
+    except TrackingInputError as exc:
+        if str(exc).startswith("mean_free_path"):  # the kinetic law found no usable temperature in the flow
+            raise SceneError(f"[physics] {exc}") from None
+        raise
+
+
+def _tracker(scene, flow, types, models, seed, ph, nu) -> Tracker:
     return Tracker(
         flow, patch_types=types, drag=ph["drag"], slip_correction=ph["slip_correction"],
         mean_free_path=_mean_free_path(scene), gravity=ph["gravity"], lift="saffman_mei" if ph["lift"] else None,

@@ -100,3 +100,7 @@ def test_kinetic_mean_free_path_in_a_scene(tmp_path):
     with pytest.raises(SceneError, match=r"mean_free_path.*unknown key 'pressure' \(known: law, gas_constant, "
                                          r"temperature\)"):
         load_scene(path)
+    path.write_text(text.replace('{ law = "kinetic" }', '{ law = "kinetic", temperature = "Tgas" }'))
+    with pytest.raises(SceneError, match=r"^\[physics\] mean_free_path: the kinetic law needs the gas temperature: "
+                                         r".*'Tgas' not found.*point data \['T', 'U', 'rho'\]"):
+        run_scene(load_scene(path), progress=None)
