@@ -14,6 +14,10 @@ distance is that of the plane across the path, normal to its tangent, through th
 nearest the face among those whose phi lies within PHI_WINDOW of the face's (so a U-bend's legs, side by side,
 are never confused): a station is then a plane across the duct, not a level set, which near a bend leans (the
 outer wall lags). Faces in parts of the wall that touch neither rim (a strut inside the duct) get no distance.
+A duct that branches or merges (OpenFOAM's TJunction tutorial: one inlet, two outlets) has more than one inlet
+or outlet rim and no single distance along it: the level sets there are a ring in each branch, their centroid
+lies between the branches, off the duct, and the branches' faces would be placed short of where they are (up to
+200 mm there: its 410 mm path measured as 211 mm); such walls (and two ducts side by side) get no duct profile.
 """
 
 from __future__ import annotations
@@ -70,6 +74,8 @@ def duct_path_distance(dep, boundary) -> tuple[np.ndarray, float] | None:
     W = coo_matrix((np.r_[w, w], (np.r_[a, b], np.r_[b, a])), shape=(n, n)).tocsr()
     W.sum_duplicates()
     # parts of the wall with no inlet or no outlet vertex have no phi (their system would be singular)
+    if max(_rim_count(W, inlet), _rim_count(W, outlet)) > 1:
+        return None  # branching or merging, or several ducts: no one distance along them (see the module)
     _, part = connected_components(W, directed=False)
     good = np.isin(part, np.intersect1d(part[inlet], part[outlet]))
     fixed = np.zeros(n, bool)
@@ -110,6 +116,13 @@ def duct_path_distance(dep, boundary) -> tuple[np.ndarray, float] | None:
         f = rows[start: start + BLOCK]
         distance[f] = _nearest_on_path(centres[f], face_phi[f], path, at, s)
     return distance, float(s[-1])
+
+
+def _rim_count(W, rim) -> int:
+    """The number of separate rims among the vertices ``rim`` (connected through the wall's edges between them)."""
+    from scipy.sparse.csgraph import connected_components
+
+    return int(connected_components(W[rim][:, rim], directed=False)[0]) if len(rim) else 0
 
 
 def _gradient_norm(points, offsets, conn, owner, phi, centres, normals, face_phi) -> np.ndarray:

@@ -2,12 +2,15 @@
 of 3-D ducts that are not of revolution: exact in a straight duct, the centreline's length in the OpenFOAM
 squareBend tutorial's bend (a mesh nobody here wrote), none for a body in the flow; and the profile picture."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import pyvista as pv
+from scipy.sparse import coo_matrix
 
-from coupling.pictures.duct_path import duct_path_distance
-from coupling.pictures.mapdata import INLET, OUTLET, WALL, face_geometry
+from coupling.pictures.duct_path import _rim_count, _rim_vertices, duct_path_distance
+from coupling.pictures.mapdata import INLET, OUTLET, WALL, face_geometry, polygons
 from coupling.pictures.profiles import plot_profiles, wall_profiles
 
 from .conftest import hot_bend_scene
@@ -119,3 +122,50 @@ def test_profile_along_the_duct(hot_run):
     rows = list(csv.DictReader((out / "deposition_profile.csv").open()))
     assert {r["kind"] for r in rows} == {"duct_distance"} and len(rows) == len(p.s)
     assert wall_profiles(dep) == []  # without the boundary surface: no inlet or outlet known, no duct profile
+
+
+def test_a_branching_duct_gets_no_duct_profile(tmp_path):
+    """OpenFOAM's TJunction tutorial (tests/data/openfoam_tjunction: one inlet leg, two outlet legs): the level
+    sets in the two legs are a ring in each, their centroid between the legs, so one distance along the duct would
+    place the legs' faces up to 200 mm short of where they are (0-211 mm for a 410 mm path); the two outlet rims
+    are found and the walls get no duct profile, while the run's map and capture curve are drawn as usual."""
+    from coupling.run import run_scene
+    from coupling.scene import load_scene
+
+    case = Path(__file__).resolve().parents[1] / "data" / "openfoam_tjunction"
+    path = tmp_path / "tj.toml"
+    path.write_text(f"""[flow]
+file = "{case.as_posix()}"
+[boundaries]
+walls = ["defaultFaces"]
+inlets = ["inlet"]
+outlets = ["outlet1", "outlet2"]
+[particles]
+material = "quartz"
+diameters = [20e-6]
+count = 30
+injection = {{ patch = "inlet" }}
+velocity = "fluid"
+[wall]
+model = "stick"
+[numerics]
+max_time = 1.0
+[output]
+directory = "{(tmp_path / 'run').as_posix()}"
+""")
+    run_scene(load_scene(path), progress=None)
+    out = tmp_path / "run"
+    dep, boundary = pv.read(out / "deposition.vtp"), pv.read(out / "boundary.vtp")
+    assert np.asarray(dep.cell_data["stuck"]).sum() > 0
+    assert duct_path_distance(dep, boundary) is None
+    assert wall_profiles(dep, boundary) == []
+    assert not (out / "deposition_profile.png").exists()
+    assert (out / "deposition.png").exists() and (out / "capture_efficiency.png").exists()
+    points = np.asarray(dep.points, float)
+    inlet, outlet = (_rim_vertices(points, boundary, k) for k in (INLET, OUTLET))
+    offsets, conn = polygons(dep)
+    nxt = np.arange(len(conn)) + 1
+    nxt[offsets[1:] - 1] = offsets[:-1]
+    W = coo_matrix((np.ones(2 * len(conn)), (np.r_[conn, conn[nxt]], np.r_[conn[nxt], conn])),
+                   shape=(len(points),) * 2).tocsr()
+    assert (_rim_count(W, inlet), _rim_count(W, outlet)) == (1, 2)
