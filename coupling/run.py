@@ -328,7 +328,7 @@ def run_scene(scene: Scene, output_dir=None, count=None, seed=None, progress=sys
         write_collection(tmp / "results.vtm", ["deposition.vtp", "boundary.vtp"]
                          + (["trajectories.vtp"] if engine.trajectories else []))
         if scene.output["picture"] if pictures is None else pictures:
-            _pictures(scene, dep, boundary, summary, tmp)
+            _pictures(scene, dep, boundary, summary, tmp, progress)
         track, impacts = _kept(merger, engine) if keep else (None, None)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2))
         _die_here_for_tests("written")
@@ -415,16 +415,25 @@ def _kept(merger, engine):
     return track, impacts
 
 
-def _pictures(scene, dep, boundary, summary, folder: Path) -> None:
+def _pictures(scene, dep, boundary, summary, folder: Path, progress=None) -> None:
     """deposition.png (the 3-D map, the same picture as ``bouncestick show``), deposition_profile.png/.csv
-    (2-D walls, bodies and ducts of revolution, other ducts) and capture_efficiency.png/.csv."""
+    (2-D walls, bodies and ducts of revolution, other ducts) and capture_efficiency.png/.csv; a note in the
+    summary (and on ``progress``) when a duct that branches gets no profile."""
     from .pictures.capture import plot_capture_efficiency
+    from .pictures.duct_path import rim_counts
     from .pictures.profiles import plot_profiles
     from .pictures.render import render_map
 
     if dep.n_cells:  # no wall patch: no map to draw (a 2-D section without VTK; render_map converts for VTK)
         render_map(dep, folder / "deposition.png", boundary=boundary)
-        plot_profiles(dep, folder / "deposition_profile.png", boundary=boundary)
+        if not plot_profiles(dep, folder / "deposition_profile.png", boundary=boundary):
+            rims = rim_counts(dep, boundary)
+            if min(rims) >= 1 and max(rims) > 1:
+                note = (f"no deposition_profile.png: the walls run from {rims[0]} inlet rim(s) to {rims[1]} outlet "
+                        f"rim(s), and a duct that branches or merges has no one distance along it (docs/scenes.md)")
+                summary["notes"].append(note)
+                if progress is not None:
+                    progress.write(f"note: {note}\n")
     name = f"{scene.path.parent.name}/{scene.path.name}"
     plot_capture_efficiency(summary["per_diameter"], folder / "capture_efficiency.png",
                             folder / "capture_efficiency.csv", title=name)

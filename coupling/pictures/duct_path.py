@@ -64,18 +64,11 @@ def duct_path_distance(dep, boundary) -> tuple[np.ndarray, float] | None:
         return None
     offsets, conn = polygons(dep)
     sizes = np.diff(offsets)
-    nxt = np.arange(len(conn)) + 1
-    nxt[offsets[1:] - 1] = offsets[:-1]
-    a, b = conn, conn[nxt]
-    length = np.linalg.norm(points[a] - points[b], axis=1)
-    ok = length > 0
-    a, b, w = a[ok], b[ok], 1.0 / length[ok]
+    W = _edge_graph(points, offsets, conn)
     n = len(points)
-    W = coo_matrix((np.r_[w, w], (np.r_[a, b], np.r_[b, a])), shape=(n, n)).tocsr()
-    W.sum_duplicates()
-    # parts of the wall with no inlet or no outlet vertex have no phi (their system would be singular)
     if max(_rim_count(W, inlet), _rim_count(W, outlet)) > 1:
         return None  # branching or merging, or several ducts: no one distance along them (see the module)
+    # parts of the wall with no inlet or no outlet vertex have no phi (their system would be singular)
     _, part = connected_components(W, directed=False)
     good = np.isin(part, np.intersect1d(part[inlet], part[outlet]))
     fixed = np.zeros(n, bool)
@@ -116,6 +109,31 @@ def duct_path_distance(dep, boundary) -> tuple[np.ndarray, float] | None:
         f = rows[start: start + BLOCK]
         distance[f] = _nearest_on_path(centres[f], face_phi[f], path, at, s)
     return distance, float(s[-1])
+
+
+def rim_counts(dep, boundary) -> tuple[int, int]:
+    """(inlet rims, outlet rims) of the walls ``dep``: the separate loops of wall vertices on an inlet and on an
+    outlet of ``boundary``; a duct that branches or merges has more than one of either."""
+    points = np.asarray(dep.points, float)
+    inlet, outlet = (_rim_vertices(points, boundary, k) for k in (INLET, OUTLET))
+    W = _edge_graph(points, *polygons(dep))
+    return _rim_count(W, np.setdiff1d(inlet, outlet)), _rim_count(W, outlet)
+
+
+def _edge_graph(points, offsets, conn):
+    """The wall's vertex graph: a symmetric sparse matrix with weight 1 / length on each edge of its faces."""
+    from scipy.sparse import coo_matrix
+
+    nxt = np.arange(len(conn)) + 1
+    nxt[offsets[1:] - 1] = offsets[:-1]
+    a, b = conn, conn[nxt]
+    length = np.linalg.norm(points[a] - points[b], axis=1)
+    ok = length > 0
+    a, b, w = a[ok], b[ok], 1.0 / length[ok]
+    n = len(points)
+    W = coo_matrix((np.r_[w, w], (np.r_[a, b], np.r_[b, a])), shape=(n, n)).tocsr()
+    W.sum_duplicates()
+    return W
 
 
 def _rim_count(W, rim) -> int:

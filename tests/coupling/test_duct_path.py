@@ -2,15 +2,15 @@
 of 3-D ducts that are not of revolution: exact in a straight duct, the centreline's length in the OpenFOAM
 squareBend tutorial's bend (a mesh nobody here wrote), none for a body in the flow; and the profile picture."""
 
+import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 import pyvista as pv
-from scipy.sparse import coo_matrix
 
-from coupling.pictures.duct_path import _rim_count, _rim_vertices, duct_path_distance
-from coupling.pictures.mapdata import INLET, OUTLET, WALL, face_geometry, polygons
+from coupling.pictures.duct_path import duct_path_distance, rim_counts
+from coupling.pictures.mapdata import INLET, OUTLET, WALL, face_geometry
 from coupling.pictures.profiles import plot_profiles, wall_profiles
 
 from .conftest import hot_bend_scene
@@ -161,11 +161,7 @@ directory = "{(tmp_path / 'run').as_posix()}"
     assert wall_profiles(dep, boundary) == []
     assert not (out / "deposition_profile.png").exists()
     assert (out / "deposition.png").exists() and (out / "capture_efficiency.png").exists()
-    points = np.asarray(dep.points, float)
-    inlet, outlet = (_rim_vertices(points, boundary, k) for k in (INLET, OUTLET))
-    offsets, conn = polygons(dep)
-    nxt = np.arange(len(conn)) + 1
-    nxt[offsets[1:] - 1] = offsets[:-1]
-    W = coo_matrix((np.ones(2 * len(conn)), (np.r_[conn, conn[nxt]], np.r_[conn[nxt], conn])),
-                   shape=(len(points),) * 2).tocsr()
-    assert (_rim_count(W, inlet), _rim_count(W, outlet)) == (1, 2)
+    assert rim_counts(dep, boundary) == (1, 2)
+    summary = json.loads((out / "summary.json").read_text())
+    assert any(n.startswith("no deposition_profile.png: the walls run from 1 inlet rim(s) to 2 outlet rim(s)")
+               for n in summary["notes"])
