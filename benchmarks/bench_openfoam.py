@@ -52,6 +52,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from foam_lagrangian import (  # noqa: E402
+    alternating,
     foam,
     of_env,
     peer_scene,
@@ -185,17 +186,13 @@ def main():
         scene.write_text(scene_text(starts, count, work / f"results_{total}"))
         first = run_ours(scene, work / f"results_{total}", cache_dir)  # warm-up: fills the prepared-mesh cache
         runs = {"openfoam": [], "bouncestick": []}
-        for r in range(args.rounds):
-            for who in (("openfoam", "bouncestick") if r % 2 == 0 else ("bouncestick", "openfoam")):
-                if who == "openfoam":
-                    res = run_openfoam(case)
-                else:
-                    res = run_ours(scene, work / f"results_{total}", cache_dir)
-                runs[who].append(res)
-                print(f"  {total:>6} parcels, round {r + 1}, {who:<11}: whole {res['wall']:6.2f} s (CPU "
-                      f"{res['cpu']:6.2f} s), loop "
-                      f"{res['loop']:6.2f} s, peak RSS {res['rss']:5.0f} MB, stuck {res['stuck']}, load average "
-                      f"{os.getloadavg()[0]:.1f}", flush=True)
+        for r, who in alternating(args.rounds):
+            res = run_openfoam(case) if who == "openfoam" else run_ours(scene, work / f"results_{total}", cache_dir)
+            runs[who].append(res)
+            print(f"  {total:>6} parcels, round {r + 1}, {who:<11}: whole {res['wall']:6.2f} s (CPU "
+                  f"{res['cpu']:6.2f} s), loop "
+                  f"{res['loop']:6.2f} s, peak RSS {res['rss']:5.0f} MB, stuck {res['stuck']}, load average "
+                  f"{os.getloadavg()[0]:.1f}", flush=True)
         report.append((total, count, first, runs))
     print("\nratios from the same rounds (OpenFOAM / bouncestick for times, bouncestick / OpenFOAM for memory)")
     for total, count, first, runs in report:

@@ -58,6 +58,14 @@ def timed_process(cmd, env, marks=()):
     return wall, usage.ru_maxrss / 1024.0, seen, text
 
 
+def alternating(rounds: int, first="openfoam", second="bouncestick"):
+    """(round, who) for ``rounds`` rounds of the two codes, their order swapped each round, so that a drift of
+    the machine's load hits both alike."""
+    for r in range(rounds):
+        for who in ((first, second) if r % 2 == 0 else (second, first)):
+            yield r, who
+
+
 def copy_frozen_flow(flow: Path, case: Path) -> None:
     """A fresh ``case`` with the mesh (constant/polyMesh) and the latest velocity (as 0/U) of the OpenFOAM case
     ``flow``: the frozen field a one-way parcel run reads."""

@@ -24,7 +24,6 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -38,10 +37,12 @@ END_TIME = 40.0
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from foam_lagrangian import (  # noqa: E402
+    alternating,
     copy_frozen_flow,
     of_env,
     peer_scene,
     stuck_per_diameter,
+    timed_process,
     write_cloud,
     write_constant,
     write_system,
@@ -67,15 +68,10 @@ def write_openfoam(case: Path, points):
 
 def run_openfoam(case: Path):
     env = of_env()
-    t0 = time.perf_counter()
-    p = subprocess.run(["icoUncoupledKinematicParcelFoam", "-case", str(case)], capture_output=True, text=True,
-                       env=env)
-    wall = time.perf_counter() - t0
-    (case / "log.icoUncoupledKinematicParcelFoam").write_text(p.stdout + p.stderr)
-    if p.returncode:
-        sys.exit(f"OpenFOAM failed:\n{(p.stdout + p.stderr)[-3000:]}")
+    wall, rss, _, log = timed_process(["icoUncoupledKinematicParcelFoam", "-case", str(case)], env)
+    (case / "log.icoUncoupledKinematicParcelFoam").write_text(log)
     stuck = stuck_per_diameter(case, DIAMETERS)
-    return wall, stuck, p.stdout, on_wall(case, env)
+    return wall, rss, stuck, log, on_wall(case, env)
 
 
 def on_wall(case: Path, env):
@@ -108,14 +104,10 @@ def scene_text(points_file, count, out_dir, reader="case"):
 
 
 def run_ours(scene: Path, out: Path):
-    t0 = time.perf_counter()
-    p = subprocess.run([sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--quiet"], capture_output=True,
-                       text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
-    wall = time.perf_counter() - t0
-    if p.returncode:
-        sys.exit(f"bouncestick failed:\n{p.stderr[-3000:]}")
+    wall, rss, _, _ = timed_process([sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--quiet"],
+                                    dict(os.environ, PYTHONPATH=str(ROOT)))
     s = json.loads((out / "summary.json").read_text())
-    return wall, np.array([row["stuck"] for row in s["per_diameter"]]), s
+    return wall, rss, np.array([row["stuck"] for row in s["per_diameter"]]), s
 
 
 def main(argv=None):
@@ -141,15 +133,14 @@ def main(argv=None):
     scene.write_text(scene_text(work / "starts.csv", args.count, work / "results", args.reader))
     run_ours(scene, work / "results")  # warm-up: kernels, the prepared mesh
     walls = {"openfoam": [], "bouncestick": []}
-    for r in range(args.rounds):
-        for who in (("openfoam", "bouncestick") if r % 2 == 0 else ("bouncestick", "openfoam")):
-            if who == "openfoam":
-                write_openfoam(work / "openfoam", pts)
-                wall, of_stuck, log, (of_wall, of_resting) = run_openfoam(work / "openfoam")
-            else:
-                wall, our_stuck, summary = run_ours(scene, work / "results")
-            walls[who].append(wall)
-            print(f"round {r + 1}, {who:11s}: whole process {wall:6.2f} s", flush=True)
+    for r, who in alternating(args.rounds):
+        if who == "openfoam":
+            write_openfoam(work / "openfoam", pts)
+            wall, rss, of_stuck, log, (of_wall, of_resting) = run_openfoam(work / "openfoam")
+        else:
+            wall, rss, our_stuck, summary = run_ours(scene, work / "results")
+        walls[who].append(wall)
+        print(f"round {r + 1}, {who:11s}: whole process {wall:6.2f} s, peak RSS {rss:5.0f} MB", flush=True)
     n = args.count
     print(f"\ncapture per diameter ({n} parcels each). OpenFOAM: stuck = its 'stick' fate (patchPostProcessing on "
           f"'walls'); on the wall = stuck, or still active but resting on the wall (its point parcels)")

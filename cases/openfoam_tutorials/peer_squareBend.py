@@ -35,6 +35,7 @@ END_TIME = 0.2
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from foam_lagrangian import (  # noqa: E402
+    alternating,
     copy_frozen_flow,
     of_env,
     peer_scene,
@@ -92,22 +93,21 @@ def main(argv=None):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     timed_process(ours, env)  # warm-up: kernels, the prepared mesh in the cache
     rows = {"openfoam": [], "bouncestick": []}
-    for r in range(args.rounds):
-        for who in (("openfoam", "bouncestick") if r % 2 == 0 else ("bouncestick", "openfoam")):
-            if who == "openfoam":
-                write_openfoam(work / "openfoam", pts)
-                wall, rss, _, log = timed_process(["icoUncoupledKinematicParcelFoam", "-case", str(work / "openfoam")],
-                                                  of_env())
-                stuck = stuck_per_diameter(work / "openfoam", DIAMETERS)
-                fates = openfoam_fates(log, stuck)
-            else:
-                wall, rss, _, _ = timed_process(ours, env)
-                summary = json.loads((work / "results" / "summary.json").read_text())
-                stuck = np.array([row["stuck"] for row in summary["per_diameter"]])
-                fates = {k: summary["fates"][k] for k in ("stuck", "escaped", "active", "lost")}
-            rows[who].append((wall, rss))
-            print(f"round {r + 1}, {who:11s}: whole process {wall:6.2f} s, peak RSS {rss:5.0f} MB, stuck per "
-                  f"diameter {stuck.tolist()}, fates {fates}", flush=True)
+    for r, who in alternating(args.rounds):
+        if who == "openfoam":
+            write_openfoam(work / "openfoam", pts)
+            wall, rss, _, log = timed_process(["icoUncoupledKinematicParcelFoam", "-case", str(work / "openfoam")],
+                                              of_env())
+            stuck = stuck_per_diameter(work / "openfoam", DIAMETERS)
+            fates = openfoam_fates(log, stuck)
+        else:
+            wall, rss, _, _ = timed_process(ours, env)
+            summary = json.loads((work / "results" / "summary.json").read_text())
+            stuck = np.array([row["stuck"] for row in summary["per_diameter"]])
+            fates = {k: summary["fates"][k] for k in ("stuck", "escaped", "active", "lost")}
+        rows[who].append((wall, rss))
+        print(f"round {r + 1}, {who:11s}: whole process {wall:6.2f} s, peak RSS {rss:5.0f} MB, stuck per "
+              f"diameter {stuck.tolist()}, fates {fates}", flush=True)
     time_ratio = [a[0] / b[0] for a, b in zip(rows["openfoam"], rows["bouncestick"], strict=True)]
     rss_ratio = [b[1] / a[1] for a, b in zip(rows["openfoam"], rows["bouncestick"], strict=True)]
     print("whole process OpenFOAM / bouncestick per round: " + ", ".join(f"{x:.2f}" for x in time_ratio))
