@@ -51,17 +51,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from foam_lagrangian import (  # noqa: E402
-    alternating,
-    foam,
-    of_env,
-    peer_scene,
-    stuck_per_diameter,
-    timed_process,
-    write_cloud,
-    write_constant,
-    write_system,
-)
+import foam_lagrangian as fl  # noqa: E402  (benchmarks/: the OpenFOAM side of every peer run)
 
 CASE = ROOT / "cases" / "cylinder_crossflow"
 DIAMETERS = (2e-6, 3e-6, 5e-6, 10e-6)
@@ -74,10 +64,10 @@ def build_mesh(template: Path):
     import pyvista as pv
     from scipy.spatial import cKDTree
 
-    write_system(template, END_TIME, 1e-3)
+    fl.write_system(template, END_TIME, 1e-3)
     (template / "constant").mkdir(exist_ok=True)
     shutil.copy(CASE / "system" / "blockMeshDict", template / "system" / "blockMeshDict")
-    log = subprocess.run(["blockMesh", "-case", str(template)], capture_output=True, text=True, env=of_env())
+    log = subprocess.run(["blockMesh", "-case", str(template)], capture_output=True, text=True, env=fl.of_env())
     if log.returncode:
         sys.exit(f"blockMesh failed:\n{log.stdout[-2000:]}{log.stderr[-2000:]}")
     (template / "case.foam").touch()
@@ -101,7 +91,7 @@ def write_case(case: Path, template: Path, perm, U, points):
     (case / "0").mkdir(exist_ok=True)
     cells = U[perm]
     rows = "\n".join(f"({u[0]:.9g} {u[1]:.9g} {u[2]:.9g})" for u in cells)
-    (case / "0" / "U").write_text(foam("volVectorField", "0", "U", f"""
+    (case / "0" / "U").write_text(fl.foam("volVectorField", "0", "U", f"""
 dimensions      [0 1 -1 0 0 0 0];
 internalField   nonuniform List<vector>
 {len(cells)}
@@ -118,8 +108,8 @@ boundaryField
     frontAndBack {{ type empty; }}
 }}
 """))
-    write_constant(case, 1.2, 1.5e-5)
-    write_cloud(case, DIAMETERS, points, (15.0, 0.0, 0.0), RHO_P, """            cylinder { type stick; }
+    fl.write_constant(case, 1.2, 1.5e-5)
+    fl.write_cloud(case, DIAMETERS, points, (15.0, 0.0, 0.0), RHO_P, """            cylinder { type stick; }
             "(inlet|outlet)" { type escape; }
             sides { type rebound; e 1; mu 0; }""", "cylinder")
 
@@ -128,20 +118,20 @@ def scene_text(points_file, count, out_dir):
     export = CASE / "export"
     patches = ", ".join(f'{n} = "{export / "patches" / (n + ".vtp")}"'
                         for n in ("inlet", "outlet", "cylinder", "sides", "frontAndBack"))
-    return peer_scene(f'file = "{export / "flow.vtu"}"\npatch_files = {{ {patches} }}',
+    return fl.peer_scene(f'file = "{export / "flow.vtu"}"\npatch_files = {{ {patches} }}',
                       'walls = ["cylinder"]\noutlets = ["outlet"]\ninlets = ["inlet"]\nsymmetry = ["sides", '
                       '"frontAndBack"]', DIAMETERS, count, points_file, (15.0, 0.0, 0.0), 1.2, 1.8e-5, END_TIME,
                       1_000_000, out_dir)
 
 
 def run_openfoam(case: Path):
-    wall, rss, seen, text = timed_process(["icoUncoupledKinematicParcelFoam", "-case", str(case)], of_env(),
+    wall, rss, seen, text = fl.timed_process(["icoUncoupledKinematicParcelFoam", "-case", str(case)], fl.of_env(),
                                           marks=("Starting time loop", "End"))
     (case / "log.icoUncoupledKinematicParcelFoam").write_text(text)
     loop = seen.get("End", wall) - seen.get("Starting time loop", 0.0)
-    stuck = stuck_per_diameter(case, DIAMETERS)
+    stuck = fl.stuck_per_diameter(case, DIAMETERS)
     total = re.findall(r"patch cylinder.*?\n\s*-\s*stick\s*=\s*(\d+)", text, flags=re.S)
-    return {"wall": wall, "cpu": timed_process.cpu, "rss": rss, "loop": loop, "stuck": stuck.tolist(),
+    return {"wall": wall, "cpu": fl.timed_process.cpu, "rss": rss, "loop": loop, "stuck": stuck.tolist(),
             "stuck_total_log": int(total[-1]) if total else None}
 
 
@@ -149,10 +139,10 @@ def run_ours(scene: Path, out: Path, cache_dir: Path):
     env = dict(os.environ, BOUNCESTICK_CACHE_DIR=str(cache_dir))
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
     cmd = [sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--output", str(out), "--quiet"]
-    wall, rss, _, _ = timed_process(cmd, env)
+    wall, rss, _, _ = fl.timed_process(cmd, env)
     summary = json.loads((out / "summary.json").read_text())
     stuck = [row["stuck"] for row in summary["per_diameter"]]
-    return {"wall": wall, "cpu": timed_process.cpu, "rss": rss, "loop": summary["phase_times_s"]["tracking"],
+    return {"wall": wall, "cpu": fl.timed_process.cpu, "rss": rss, "loop": summary["phase_times_s"]["tracking"],
             "stuck": stuck, "fates": summary["fates"]}
 
 
@@ -186,7 +176,7 @@ def main():
         scene.write_text(scene_text(starts, count, work / f"results_{total}"))
         first = run_ours(scene, work / f"results_{total}", cache_dir)  # warm-up: fills the prepared-mesh cache
         runs = {"openfoam": [], "bouncestick": []}
-        for r, who in alternating(args.rounds):
+        for r, who in fl.alternating(args.rounds):
             res = run_openfoam(case) if who == "openfoam" else run_ours(scene, work / f"results_{total}", cache_dir)
             runs[who].append(res)
             print(f"  {total:>6} parcels, round {r + 1}, {who:<11}: whole {res['wall']:6.2f} s (CPU "

@@ -66,6 +66,21 @@ def alternating(rounds: int, first="openfoam", second="bouncestick"):
             yield r, who
 
 
+def peer_workdir(flow: Path, tutorial: str, workdir, points) -> Path:
+    """The folder of a peer run on the tutorial flow ``flow`` (``workdir``, or a new temporary one), with the start
+    points in starts.csv; exits with what to do when the flow or OpenFOAM's parcel solver is missing."""
+    import tempfile
+
+    if not (flow / "constant" / "polyMesh").is_dir():
+        sys.exit(f"{flow} not found: run cases/openfoam_tutorials/make_flows.sh {tutorial} first")
+    if shutil.which("icoUncoupledKinematicParcelFoam") is None:
+        sys.exit("icoUncoupledKinematicParcelFoam not found (apt-get install -y openfoam)")
+    work = Path(workdir or tempfile.mkdtemp(prefix=f"peer_{tutorial}_"))
+    work.mkdir(parents=True, exist_ok=True)
+    np.savetxt(work / "starts.csv", points, delimiter=",", header="x,y,z", comments="")
+    return work
+
+
 def copy_frozen_flow(flow: Path, case: Path) -> None:
     """A fresh ``case`` with the mesh (constant/polyMesh) and the latest velocity (as 0/U) of the OpenFOAM case
     ``flow``: the frozen field a one-way parcel run reads."""

@@ -23,7 +23,6 @@ import os
 import shutil
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -36,17 +35,7 @@ RHO_P = 2650.0
 END_TIME = 40.0
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from foam_lagrangian import (  # noqa: E402
-    alternating,
-    copy_frozen_flow,
-    of_env,
-    peer_scene,
-    stuck_per_diameter,
-    timed_process,
-    write_cloud,
-    write_constant,
-    write_system,
-)
+import foam_lagrangian as fl  # noqa: E402  (benchmarks/: the OpenFOAM side of every peer run)
 
 
 def starts(count, seed):
@@ -57,20 +46,20 @@ def starts(count, seed):
 
 
 def write_openfoam(case: Path, points):
-    copy_frozen_flow(FLOW, case)
-    write_system(case, END_TIME, 0.1)
-    write_constant(case, 1000.0, 1e-6)  # water, the tutorial's nu
-    write_cloud(case, DIAMETERS, points, (1.0, 0.0, 0.0), RHO_P, """            walls { type stick; }
+    fl.copy_frozen_flow(FLOW, case)
+    fl.write_system(case, END_TIME, 0.1)
+    fl.write_constant(case, 1000.0, 1e-6)  # water, the tutorial's nu
+    fl.write_cloud(case, DIAMETERS, points, (1.0, 0.0, 0.0), RHO_P, """            walls { type stick; }
             "(inlet|outlet)" { type escape; }
             "(side1|side2)" { type none; }  // none: left to the cyclicAMI patch, which carries the parcel over""",
                 "walls")
 
 
 def run_openfoam(case: Path):
-    env = of_env()
-    wall, rss, _, log = timed_process(["icoUncoupledKinematicParcelFoam", "-case", str(case)], env)
+    env = fl.of_env()
+    wall, rss, _, log = fl.timed_process(["icoUncoupledKinematicParcelFoam", "-case", str(case)], env)
     (case / "log.icoUncoupledKinematicParcelFoam").write_text(log)
-    stuck = stuck_per_diameter(case, DIAMETERS)
+    stuck = fl.stuck_per_diameter(case, DIAMETERS)
     return wall, rss, stuck, log, on_wall(case, env)
 
 
@@ -99,12 +88,12 @@ def scene_text(points_file, count, out_dir, reader="case"):
     boundaries = 'walls = ["walls"]\noutlets = ["outlet"]\ninlets = ["inlet"]'
     if reader == "vtk":  # the export carries no patch types
         boundaries += '\nperiodic = [{ patches = ["side1", "side2"], rotation_axis = [1.0, 0.0, 0.0] }]'
-    return peer_scene(f'file = "{flow}"', boundaries, DIAMETERS, count, points_file, (1.0, 0.0, 0.0), 1000.0, 1.0e-3,
+    return fl.peer_scene(f'file = "{flow}"', boundaries, DIAMETERS, count, points_file, (1.0, 0.0, 0.0), 1000.0, 1.0e-3,
                       END_TIME, 10_000_000, out_dir)
 
 
 def run_ours(scene: Path, out: Path):
-    wall, rss, _, _ = timed_process([sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--quiet"],
+    wall, rss, _, _ = fl.timed_process([sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--quiet"],
                                     dict(os.environ, PYTHONPATH=str(ROOT)))
     s = json.loads((out / "summary.json").read_text())
     return wall, rss, np.array([row["stuck"] for row in s["per_diameter"]]), s
@@ -120,20 +109,14 @@ def main(argv=None):
                     help="bouncestick reads the case folder (default) or its foamToVTK export (point values from "
                          "OpenFOAM's own cell-to-point interpolation)")
     args = ap.parse_args(argv)
-    if not (FLOW / "constant" / "polyMesh").is_dir():
-        sys.exit(f"{FLOW} not found: run cases/openfoam_tutorials/make_flows.sh pipeCyclic first")
-    if shutil.which("icoUncoupledKinematicParcelFoam") is None:
-        sys.exit("icoUncoupledKinematicParcelFoam not found (apt-get install -y openfoam)")
-    work = Path(args.workdir or tempfile.mkdtemp(prefix="peer_pipeCyclic_"))
-    work.mkdir(parents=True, exist_ok=True)
     pts = starts(args.count, args.seed)
-    np.savetxt(work / "starts.csv", pts, delimiter=",", header="x,y,z", comments="")
+    work = fl.peer_workdir(FLOW, "pipeCyclic", args.workdir, pts)
     write_openfoam(work / "openfoam", pts)
     scene = work / "scene.toml"
     scene.write_text(scene_text(work / "starts.csv", args.count, work / "results", args.reader))
     run_ours(scene, work / "results")  # warm-up: kernels, the prepared mesh
     walls = {"openfoam": [], "bouncestick": []}
-    for r, who in alternating(args.rounds):
+    for r, who in fl.alternating(args.rounds):
         if who == "openfoam":
             write_openfoam(work / "openfoam", pts)
             wall, rss, of_stuck, log, (of_wall, of_resting) = run_openfoam(work / "openfoam")

@@ -22,7 +22,6 @@ import os
 import re
 import shutil
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -34,17 +33,7 @@ DIAMETERS = (1e-6, 10e-6, 50e-6)
 END_TIME = 0.2
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from foam_lagrangian import (  # noqa: E402
-    alternating,
-    copy_frozen_flow,
-    of_env,
-    peer_scene,
-    stuck_per_diameter,
-    timed_process,
-    write_cloud,
-    write_constant,
-    write_system,
-)
+import foam_lagrangian as fl  # noqa: E402  (benchmarks/: the OpenFOAM side of every peer run)
 
 
 def starts(count, seed):
@@ -53,10 +42,10 @@ def starts(count, seed):
 
 
 def write_openfoam(case: Path, points):
-    copy_frozen_flow(FLOW, case)
-    write_system(case, END_TIME, 1e-4)
-    write_constant(case, 1.2, 1.5e-5)
-    write_cloud(case, DIAMETERS, points, (10.0, 0.0, 0.0), 2650.0, """            walls { type stick; }
+    fl.copy_frozen_flow(FLOW, case)
+    fl.write_system(case, END_TIME, 1e-4)
+    fl.write_constant(case, 1.2, 1.5e-5)
+    fl.write_cloud(case, DIAMETERS, points, (10.0, 0.0, 0.0), 2650.0, """            walls { type stick; }
             "(inlet|outlet)" { type escape; }""", "walls")
 
 
@@ -68,7 +57,7 @@ def openfoam_fates(log: str, stuck) -> dict:
 
 
 def scene_text(points_file, count, out_dir):
-    return peer_scene(f'file = "{FLOW}"', 'walls = ["walls"]\noutlets = ["outlet"]\ninlets = ["inlet"]', DIAMETERS,
+    return fl.peer_scene(f'file = "{FLOW}"', 'walls = ["walls"]\noutlets = ["outlet"]\ninlets = ["inlet"]', DIAMETERS,
                       count, points_file, (10.0, 0.0, 0.0), 1.2, 1.8e-5, END_TIME, 10_000_000, out_dir)
 
 
@@ -79,29 +68,23 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--workdir", help="keep the cases here (default: a temporary folder, removed)")
     args = ap.parse_args(argv)
-    if not (FLOW / "constant" / "polyMesh").is_dir():
-        sys.exit(f"{FLOW} not found: run cases/openfoam_tutorials/make_flows.sh squareBend first")
-    if shutil.which("icoUncoupledKinematicParcelFoam") is None:
-        sys.exit("icoUncoupledKinematicParcelFoam not found (apt-get install -y openfoam)")
-    work = Path(args.workdir or tempfile.mkdtemp(prefix="peer_squareBend_"))
-    work.mkdir(parents=True, exist_ok=True)
     pts = starts(args.count, args.seed)
-    np.savetxt(work / "starts.csv", pts, delimiter=",", header="x,y,z", comments="")
+    work = fl.peer_workdir(FLOW, "squareBend", args.workdir, pts)
     scene = work / "scene.toml"
     scene.write_text(scene_text(work / "starts.csv", args.count, work / "results"))
     ours = [sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--quiet"]
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    timed_process(ours, env)  # warm-up: kernels, the prepared mesh in the cache
+    fl.timed_process(ours, env)  # warm-up: kernels, the prepared mesh in the cache
     rows = {"openfoam": [], "bouncestick": []}
-    for r, who in alternating(args.rounds):
+    for r, who in fl.alternating(args.rounds):
         if who == "openfoam":
             write_openfoam(work / "openfoam", pts)
-            wall, rss, _, log = timed_process(["icoUncoupledKinematicParcelFoam", "-case", str(work / "openfoam")],
-                                              of_env())
-            stuck = stuck_per_diameter(work / "openfoam", DIAMETERS)
+            wall, rss, _, log = fl.timed_process(["icoUncoupledKinematicParcelFoam", "-case", str(work / "openfoam")],
+                                              fl.of_env())
+            stuck = fl.stuck_per_diameter(work / "openfoam", DIAMETERS)
             fates = openfoam_fates(log, stuck)
         else:
-            wall, rss, _, _ = timed_process(ours, env)
+            wall, rss, _, _ = fl.timed_process(ours, env)
             summary = json.loads((work / "results" / "summary.json").read_text())
             stuck = np.array([row["stuck"] for row in summary["per_diameter"]])
             fates = {k: summary["fates"][k] for k in ("stuck", "escaped", "active", "lost")}
