@@ -1,9 +1,10 @@
 """Volume meshes: reading, tet decomposition, connectivity, boundary faces and patches.
 
-Every cell is split into tetrahedra the way OpenFOAM's tet decomposition does it: each face is
-fan-triangulated from its vertex with the smallest global index (so the two cells sharing a face split
-it identically) and each face triangle is joined to the cell centre.  Tetrahedral cells are kept as
-they are.  The tracker walks through this conforming tet mesh; every tet remembers its parent cell.
+Every cell is split into tetrahedra the way OpenFOAM's tet decomposition does it: each face is fan-
+triangulated from its vertex with the smallest global index (so the two cells sharing a face split it
+identically) and each face triangle is joined to the cell centre. Tetrahedral cells are kept as they are.
+Warped cells, where that split gives tets of both signs, are split again (tracking/tet_split.py). The tracker
+walks through this conforming tet mesh; every tet remembers its parent cell.
 
 Conventions: boundary triangle normals point INTO the fluid.
 """
@@ -16,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import FlowFieldError, MeshError
+from .tet_split import CellFaces, better_apexes, fan, kernel_points
 
 # Faces of the linear VTK cells, ordered with outward normals (right-hand rule).
 FACE_TEMPLATES = {
@@ -178,63 +180,6 @@ def read_volume(path, patch_array=None):
 
 
 # ---------------------------------------------------------------------- decomposition
-def _fan(faces, points=None, rtol=1e-4):
-    """Fan-triangulate faces (n, k): returns (n, k-2, 3).
-
-    The apex is the face's smallest vertex index (so the two cells sharing a face split it identically), unless
-    that fan has a sliver, a triangle of less than rtol of the face's area, as it does where three consecutive
-    vertices are (nearly) collinear: the hanging mid-edge points of refineHexMesh and snappyHexMesh, and
-    polyDualMesh's faces.  Then the apex is the vertex whose fan's smallest triangle is largest (ties: the
-    smallest index), the same choice for both cells since it depends only on the face (OpenFOAM's tet
-    decomposition likewise chooses a face base point that gives valid tets, polyMeshTetDecomposition::
-    findBasePoint).  The threshold is not a round-off one: coordinates read as float32 (OpenFOAM's and many VTK
-    readers) put a collinear point ~1e-7 of the coordinates off its line, and the sliver tet fanned from it (a
-    barycentric frame ~1e4 times too steep, pipeCyclic's refined cells) made the walk step back and forth
-    between it and its neighbour until it gave up.
-    """
-    n, k = faces.shape
-    rot = np.argmin(faces, axis=1)
-    tris = _fan_from(faces, rot)
-    if points is None or k == 3:
-        return tris
-    smallest, total = _fan_areas(tris, points)
-    bad = smallest <= rtol * total
-    if bad.any():
-        sub = faces[bad]
-        order = np.argsort(sub, axis=1, kind="stable")  # candidate apexes by increasing vertex index
-        best = order[:, 0].copy()
-        best_q = smallest[bad]
-        for c in range(1, k):
-            q = _fan_areas(_fan_from(sub, order[:, c]), points)[0]
-            better = q > best_q
-            best = np.where(better, order[:, c], best)
-            best_q = np.where(better, q, best_q)
-        rot[np.flatnonzero(bad)] = best  # a face with no good apex keeps its best fan; the volume check reports it
-        tris = _fan_from(faces, rot)
-    return tris
-
-
-def _fan_from(faces, rot):
-    n, k = faces.shape
-    idx = (rot[:, None] + np.arange(k)[None, :]) % k
-    f = np.take_along_axis(faces, idx, axis=1)
-    tris = np.empty((n, k - 2, 3), dtype=np.int64)
-    tris[:, :, 0] = f[:, :1]
-    tris[:, :, 1] = f[:, 1:-1]
-    tris[:, :, 2] = f[:, 2:]
-    return tris
-
-
-def _fan_areas(tris, points):
-    """Per face (row of a fan): (its smallest triangle's area, the total), bit for bit the same from both cells of
-    the face (each triangle's vertices taken in index order, the areas summed in increasing order), so that the
-    two cells choose the same apex even where two apexes tie."""
-    t = np.sort(tris, axis=2)
-    a, b, c = (points[t[:, :, i]] for i in range(3))
-    area = np.linalg.norm(np.cross(b - a, c - a), axis=2) / 2.0
-    return area.min(axis=1), np.sort(area, axis=1).sum(axis=1)
-
-
 @dataclass
 class TetMesh:
     """The conforming tet decomposition the tracker walks through."""
@@ -375,80 +320,40 @@ def decompose(vm: VolumeMesh) -> TetMesh:
     centre_point[nontet] = npt0 + np.arange(len(nontet))
     points = np.vstack([pts0, cell_centre[nontet]])
 
-    tet_list, cell_list, gf_list = [], [], []
-    gf_next = 0
-    face_layout = []  # (first global face id, kind, conn) of each block: a face id back to its polygon
-    poly_faces = {}  # global face id of a polyhedron face -> its vertex list (cyclic, as in the file)
-    for kind, conn, ids in vm.blocks:
-        if len(conn) == 0:
-            continue
-        face_layout.append((gf_next, kind, conn))
-        if kind == "tetra":
-            tet_list.append(conn.copy())
-            cell_list.append(ids)
-            gf_list.append(gf_next + 4 * np.arange(len(conn)))  # + opposite-vertex index later
-            gf_next += 4 * len(conn)
-            continue
-        ctr = centre_point[ids]
-        for fi, tmpl in enumerate(FACE_TEMPLATES[kind]):
-            tris = _fan(conn[:, list(tmpl)], pts0)  # (nc, k-2, 3)
-            nc, ntri = tris.shape[:2]
-            t = np.empty((nc, ntri, 4), dtype=np.int64)
-            t[:, :, 0] = tris[:, :, 0]
-            t[:, :, 1] = tris[:, :, 2]
-            t[:, :, 2] = tris[:, :, 1]
-            t[:, :, 3] = ctr[:, None]
-            tet_list.append(t.reshape(-1, 4))
-            cell_list.append(np.repeat(ids, ntri))
-            gf_list.append(np.repeat(gf_next + fi + len(FACE_TEMPLATES[kind]) * np.arange(nc), ntri))
-        gf_next += len(FACE_TEMPLATES[kind]) * len(conn)
-    face_layout.append((gf_next, "polyhedron", None))
-    if vm.polyhedra:  # all polyhedron faces at once, fanned in groups of equal size, tets in face order
-        pf = [(cid, f) for cid, faces in vm.polyhedra for f in faces]
-        for j, (_, f) in enumerate(pf):
-            poly_faces[gf_next + j] = f
-        pf_cell = np.array([c for c, _ in pf], dtype=np.int64)
-        pf_len = np.array([len(f) for _, f in pf], dtype=np.int64)
-        tri_start = np.zeros(len(pf) + 1, dtype=np.int64)
-        np.cumsum(pf_len - 2, out=tri_start[1:])
-        t = np.empty((tri_start[-1], 4), dtype=np.int64)
-        for k in np.unique(pf_len):
-            sel = np.flatnonzero(pf_len == k)
-            tris = _fan(np.array([pf[j][1] for j in sel], dtype=np.int64).reshape(len(sel), k), pts0)
-            rows = tri_start[sel][:, None] + np.arange(k - 2)
-            t[rows, 0] = tris[:, :, 0]
-            t[rows, 1] = tris[:, :, 2]
-            t[rows, 2] = tris[:, :, 1]
-            t[rows, 3] = centre_point[pf_cell[sel]][:, None]
-        tet_list.append(t)
-        cell_list.append(np.repeat(pf_cell, pf_len - 2))
-        gf_list.append(np.repeat(gf_next + np.arange(len(pf)), pf_len - 2))
-        gf_next += len(pf)
-    tets = np.concatenate(tet_list)
-    # renumber the tets along a Morton (Z-order) curve of their centres: a walk then touches memory
-    # that neighbouring steps and neighbouring particles share
-    order = _morton_order(points[tets].mean(axis=1))
-    tets = np.ascontiguousarray(tets[order])
-    tet_cell = np.concatenate(cell_list)[order]
-    tet_gf = np.concatenate(gf_list)[order]
-    tet_is_cell = is_tetcell[tet_cell]
-
+    # a warped cell (snappyHexMesh's snapped layers) can get tets of both signs: then its faces are fanned again
+    # from apexes positive on both sides, and a cell still tangled gets its point moved inside its faces
+    # (tracking/tet_split.py); the mesh is split again after each (its cost again, on such meshes only)
+    apex, moved = None, None
+    while True:
+        tets, tet_cell, tet_gf, face_layout, poly_faces = _split_cells(vm, pts0, points, centre_point, apex)
+        tet_is_cell = is_tetcell[tet_cell]
+        a, b, c, d = (points[tets[:, i]] for i in range(4))
+        vol6 = np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a)
+        cell_volume = np.bincount(tet_cell, weights=vol6, minlength=ncell) / 6.0
+        scale = np.abs(cell_volume)[tet_cell] * 6.0
+        degenerate = np.abs(vol6) <= 1e-10 * np.maximum(scale, 1e-300)
+        neg = vol6 < 0
+        nneg = np.bincount(tet_cell, weights=neg.astype(float), minlength=ncell)
+        ntet = np.bincount(tet_cell, minlength=ncell)
+        mixed = (nneg > 0) & (nneg < ntet)
+        bad = np.union1d(np.unique(tet_cell[degenerate]), np.flatnonzero(mixed))
+        if len(bad) == 0 or moved is not None:
+            break
+        if apex is None:
+            apex = better_apexes(CellFaces(vm, FACE_TEMPLATES), points, cell_centre, bad)
+            if apex:
+                continue
+        moved = kernel_points(tets, tet_cell, points, bad, centre_point, np.where(cell_volume < 0, -1.0, 1.0))
+        if len(moved) == 0:
+            break
     # ---- orientation, degenerate and inverted cells
-    a, b, c, d = (points[tets[:, i]] for i in range(4))
-    vol6 = np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a)
-    cell_volume = np.bincount(tet_cell, weights=vol6, minlength=ncell) / 6.0
-    scale = np.abs(cell_volume)[tet_cell] * 6.0
-    degenerate = np.abs(vol6) <= 1e-10 * np.maximum(scale, 1e-300)
     if degenerate.any():
         bad = np.unique(tet_cell[degenerate])
         raise _cell_error("degenerate", bad, cell_centre, "zero or near-zero volume")
-    neg = vol6 < 0
-    nneg = np.bincount(tet_cell, weights=neg.astype(float), minlength=ncell)
-    ntet = np.bincount(tet_cell, minlength=ncell)
     poly_cells = np.zeros(ncell, dtype=bool)
     for cid, _ in vm.polyhedra:
         poly_cells[cid] = True
-    mixed = (nneg > 0) & (nneg < ntet) & ~poly_cells
+    mixed &= ~poly_cells
     if mixed.any():
         raise _cell_error("inverted", np.nonzero(mixed)[0], cell_centre,
                           "tangled: its tet decomposition has volumes of both signs")
@@ -518,6 +423,69 @@ def decompose(vm: VolumeMesh) -> TetMesh:
     return TetMesh(points, npt0, tets, tet_cell, centre_point, nbr, np.ascontiguousarray(btri),
                    btri_face.astype(np.int64), face_tri_start, face_tris, fvs, fv, fc, fn, face_area,
                    face_cell, cell_volume, cell_centre, cell_vertices)
+
+
+def _split_cells(vm, pts0, points, centre_point, apex):
+    """The tets of every cell (each face fanned by :func:`tracking.tet_split.fan`, apexes in ``apex`` overriding), in
+    Morton order: (tets, tet_cell, tet_gf, face_layout, poly_faces)."""
+    tet_list, cell_list, gf_list = [], [], []
+    gf_next = 0
+    face_layout = []  # (first global face id, kind, conn) of each block: a face id back to its polygon
+    poly_faces = {}  # global face id of a polyhedron face -> its vertex list (cyclic, as in the file)
+    for kind, conn, ids in vm.blocks:
+        if len(conn) == 0:
+            continue
+        face_layout.append((gf_next, kind, conn))
+        if kind == "tetra":
+            tet_list.append(conn.copy())
+            cell_list.append(ids)
+            gf_list.append(gf_next + 4 * np.arange(len(conn)))  # + opposite-vertex index later
+            gf_next += 4 * len(conn)
+            continue
+        ctr = centre_point[ids]
+        for fi, tmpl in enumerate(FACE_TEMPLATES[kind]):
+            tris = fan(conn[:, list(tmpl)], pts0, apex=apex)  # (nc, k-2, 3)
+            nc, ntri = tris.shape[:2]
+            t = np.empty((nc, ntri, 4), dtype=np.int64)
+            t[:, :, 0] = tris[:, :, 0]
+            t[:, :, 1] = tris[:, :, 2]
+            t[:, :, 2] = tris[:, :, 1]
+            t[:, :, 3] = ctr[:, None]
+            tet_list.append(t.reshape(-1, 4))
+            cell_list.append(np.repeat(ids, ntri))
+            gf_list.append(np.repeat(gf_next + fi + len(FACE_TEMPLATES[kind]) * np.arange(nc), ntri))
+        gf_next += len(FACE_TEMPLATES[kind]) * len(conn)
+    face_layout.append((gf_next, "polyhedron", None))
+    if vm.polyhedra:  # all polyhedron faces at once, fanned in groups of equal size, tets in face order
+        pf = [(cid, f) for cid, faces in vm.polyhedra for f in faces]
+        for j, (_, f) in enumerate(pf):
+            poly_faces[gf_next + j] = f
+        pf_cell = np.array([c for c, _ in pf], dtype=np.int64)
+        pf_len = np.array([len(f) for _, f in pf], dtype=np.int64)
+        tri_start = np.zeros(len(pf) + 1, dtype=np.int64)
+        np.cumsum(pf_len - 2, out=tri_start[1:])
+        t = np.empty((tri_start[-1], 4), dtype=np.int64)
+        for k in np.unique(pf_len):
+            sel = np.flatnonzero(pf_len == k)
+            tris = fan(np.array([pf[j][1] for j in sel], dtype=np.int64).reshape(len(sel), k), pts0,
+                       apex=apex)
+            rows = tri_start[sel][:, None] + np.arange(k - 2)
+            t[rows, 0] = tris[:, :, 0]
+            t[rows, 1] = tris[:, :, 2]
+            t[rows, 2] = tris[:, :, 1]
+            t[rows, 3] = centre_point[pf_cell[sel]][:, None]
+        tet_list.append(t)
+        cell_list.append(np.repeat(pf_cell, pf_len - 2))
+        gf_list.append(np.repeat(gf_next + np.arange(len(pf)), pf_len - 2))
+        gf_next += len(pf)
+    tets = np.concatenate(tet_list)
+    # renumber the tets along a Morton (Z-order) curve of their centres: a walk then touches memory
+    # that neighbouring steps and neighbouring particles share
+    order = _morton_order(points[tets].mean(axis=1))
+    tets = np.ascontiguousarray(tets[order])
+    tet_cell = np.concatenate(cell_list)[order]
+    tet_gf = np.concatenate(gf_list)[order]
+    return tets, tet_cell, tet_gf, face_layout, poly_faces
 
 
 def _morton_order(c):

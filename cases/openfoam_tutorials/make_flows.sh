@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Compute five OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
+# Compute six OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
 #
-#   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|all]
+#   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|all]
 #                                                                                              (default: all)
 #
 # For each case: copy incompressible/simpleFoam/<name> (squareBendHot: compressible/rhoSimpleFoam/squareBend)
@@ -21,6 +21,8 @@
 #               cylindricalInletVelocity (v = (1, 2z, -2y) m/s: omega = -2 rad/s about x)
 #   squareBendHot: rhoSimpleFoam -noFunctionObjects (the tutorial's sampling and derived fields each iteration
 #               tripled its time; nothing here reads them); stops on residualControl after ~156 iterations (~1 min)
+#   cyclone   : lagrangian/MPPICFoam/cyclone's mesh (blockMesh + snappyHexMesh, as its Allrun) with a steady
+#               single-phase simpleFoam flow instead of MPPICFoam (cyclone_flow.sh), 1500 iterations (~2.5 min)
 # Environment: OPENFOAM_TUTORIALS (tutorial root), SQUAREBEND_END_TIME, PITZDAILY_END_TIME.
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
@@ -60,7 +62,9 @@ run_case() {  # name endTime write_all [mesh] [tutorial folder] [solver and its 
     fi
     local t0 t1 t2 t3
     t0=$(now)
-    if [ "$mesh" = blockMesh ]; then blockMesh > log.blockMesh 2>&1; else checkMesh > log.checkMesh 2>&1; fi
+    if [ "$mesh" = blockMesh ]; then blockMesh > log.blockMesh 2>&1
+    elif [ "$mesh" = cyclone ]; then bash "$HERE/cyclone_flow.sh" 33 33 63 1500  # + snappyHexMesh, checkMesh
+    else checkMesh > log.checkMesh 2>&1; fi
     [ "$name" = pipeCyclic ] && prepare_pipeCyclic
     t1=$(now)
     $solver > "$log" 2>&1
@@ -102,12 +106,14 @@ case "$what" in
     pipeCyclic) run_case pipeCyclic 300 no ;;
     squareBendHot) run_case squareBendHot "" no blockMesh "$ROOT/compressible/rhoSimpleFoam/squareBend" \
                    "rhoSimpleFoam -noFunctionObjects" ;;
+    cyclone)    run_case cyclone "" no cyclone "$ROOT/lagrangian/MPPICFoam/cyclone" ;;
     all)        run_case pitzDaily "${PITZDAILY_END_TIME:-}" yes
                 run_case squareBend "${SQUAREBEND_END_TIME:-300}" no
                 run_case airFoil2D 500 no checkMesh
                 run_case pipeCyclic 300 no
                 run_case squareBendHot "" no blockMesh "$ROOT/compressible/rhoSimpleFoam/squareBend" \
-                    "rhoSimpleFoam -noFunctionObjects" ;;
-    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|all]" >&2; exit 2 ;;
+                    "rhoSimpleFoam -noFunctionObjects"
+                run_case cyclone "" no cyclone "$ROOT/lagrangian/MPPICFoam/cyclone" ;;
+    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|all]" >&2; exit 2 ;;
 esac
 echo "total wall time: $(dt "$start" "$(now)") s"

@@ -4,7 +4,8 @@ import pytest
 import pyvista as pv
 
 from tracking import FlowField, FlowFieldError, MeshError, PatchError, Tracker, meshgen
-from tracking.mesh import VolumeMesh, _fan, decompose
+from tracking.mesh import VolumeMesh, decompose
+from tracking.tet_split import fan as _fan
 
 
 def test_mixed_box_decomposition_is_conforming_and_exact(unit_box):

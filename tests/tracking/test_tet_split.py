@@ -1,0 +1,119 @@
+"""Warped cells: the faces' fans chosen again, the cell point moved (tracking/tet_split.py), on two stacked
+hexahedra sharing a saddle face and on a snappyHexMesh mesh of OpenFOAM's cyclone tutorial."""
+
+from pathlib import Path
+
+import meshio
+import numpy as np
+import pytest
+
+from tracking import FlowField, Stick, Tracker
+from tracking.errors import MeshError
+from tracking.mesh import VolumeMesh, decompose
+
+CYCLONE = Path(__file__).resolve().parents[1] / "data" / "openfoam_cyclone"
+
+
+def _stacked_hexes(top):
+    """Two hexahedra on the unit square: the lower one from z = 0 to a saddle face (corners (1,0) and (0,1) at
+    z = 0.05, (0,0) and (1,1) at 0.35), the upper one from it to the flat z = top.  The saddle's low corners have
+    the smallest point ids, so the usual fan splits it along the low diagonal: a valley, which the lower cell's
+    vertex mean (z = 0.1) lies above, so that one of its tets is negative."""
+    at = {"m10": (1, 0, .05), "m01": (0, 1, .05), "m00": (0, 0, .35), "m11": (1, 1, .35),
+          "b00": (0, 0, 0), "b10": (1, 0, 0), "b11": (1, 1, 0), "b01": (0, 1, 0),
+          "t00": (0, 0, top), "t10": (1, 0, top), "t11": (1, 1, top), "t01": (0, 1, top)}
+    names = list(at)
+    i = {n: k for k, n in enumerate(names)}
+    lower = [i[n] for n in ("b00", "b10", "b11", "b01", "m00", "m10", "m11", "m01")]
+    upper = [i[n] for n in ("m00", "m10", "m11", "m01", "t00", "t10", "t11", "t01")]
+    m = meshio.Mesh(np.array([at[n] for n in names], float), [("hexahedron", np.array([lower, upper]))])
+    m.point_data["U"] = np.tile([0.0, 0.0, 1.0], (len(names), 1))
+    return m
+
+
+def _tet_volumes(tm):
+    a, b, c, d = (tm.points[tm.tets[:, i]] for i in range(4))
+    return np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a) / 6.0
+
+
+def _saddle_triangles(tm, cell):
+    return sorted(sorted(int(v) for v in t if v < 4) for t in tm.tets[tm.tet_cell == cell] if np.sum(t < 4) == 3)
+
+
+def test_warped_face_is_fanned_from_an_apex_positive_on_both_sides():
+    tm = decompose(VolumeMesh.from_meshio(_stacked_hexes(2.0)))
+    vol = _tet_volumes(tm)
+    assert vol.min() > 0.0
+    assert vol.sum() == pytest.approx(2.0, rel=1e-12)  # the outer faces are planar: the exact volume
+    # both cells split the saddle along its high diagonal (points 2 and 3): lower cell 0.25 (the valley's 0.15
+    # is what the smallest-index fan gave), upper 1.75
+    assert _saddle_triangles(tm, 0) == _saddle_triangles(tm, 1) == [[0, 2, 3], [1, 2, 3]]
+    assert tm.cell_volume == pytest.approx([0.25, 1.75], rel=1e-12)
+    # the cell points stay the vertex means
+    assert np.allclose(tm.points[tm.centre_point], [[0.5, 0.5, 0.1], [0.5, 0.5, 1.1]])
+
+
+def test_tangled_cell_gets_its_point_moved_inside_its_faces():
+    # with the upper cell thin, its vertex mean (z = 0.3) lies below the high diagonal's roof: no apex is
+    # positive on both sides, so the valley stays and the lower cell's point moves below it
+    tm = decompose(VolumeMesh.from_meshio(_stacked_hexes(0.4)))
+    vol = _tet_volumes(tm)
+    assert vol.min() > 0.0
+    assert vol.sum() == pytest.approx(0.4, rel=1e-12)
+    assert _saddle_triangles(tm, 0) == _saddle_triangles(tm, 1) == [[0, 1, 2], [0, 1, 3]]
+    assert tm.cell_volume == pytest.approx([0.15, 0.25], rel=1e-12)
+    lower, upper = tm.points[tm.centre_point]
+    assert np.allclose(upper, [0.5, 0.5, 0.3])
+    assert not np.allclose(lower, [0.5, 0.5, 0.1])
+    assert np.allclose(tm.cell_centre, [[0.5, 0.5, 0.1], [0.5, 0.5, 0.3]])  # the cells' centres are not moved
+
+
+@pytest.mark.parametrize("top", [2.0, 0.4])
+def test_tracers_cross_the_warped_face(top):
+    flow = FlowField.from_meshio(_stacked_hexes(top), velocity="U", density=1.2, viscosity=1.8e-5)
+    tr = Tracker(flow, patch_types={"unnamed": "symmetry"}, drag="stokes", max_time=1.0)
+    g = np.linspace(0.05, 0.95, 7)
+    X = np.array([[x, y, 0.01] for x in g for y in g])
+    t_end = top - 0.02
+    res = tr.run(X, 1e-7, 1000.0, velocities=np.tile([0.0, 0.0, 1.0], (len(X), 1)), max_time=t_end)
+    assert res.counts == {"active": len(X), "stuck": 0, "escaped": 0, "lost": 0}
+    assert np.allclose(res.position[:, 2], 0.01 + t_end, atol=1e-9)  # carried straight up at 1 m/s
+    assert np.allclose(res.position[:, :2], X[:, :2], atol=1e-12)
+
+
+def test_a_cell_that_folds_over_is_still_reported():
+    pts = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, -1], [0, 1, 1]], float)
+    m = meshio.Mesh(pts, [("hexahedron", np.arange(8)[None, :])])
+    with pytest.raises(MeshError, match=r"1 inverted cell\(s\)"):
+        decompose(VolumeMesh.from_meshio(m))
+
+
+@pytest.mark.skipif(not (CYCLONE / "case.foam").exists(), reason="openfoam_cyclone data missing")
+def test_snapped_cyclone_mesh_is_split_into_positive_tets_that_fill_it():
+    """OpenFOAM's cyclone tutorial on a coarser background box (tests/data/openfoam_cyclone: snappyHexMesh,
+    6 768 cells; checkMesh: Mesh OK). The smallest-index fans gave 9 snapped hexahedra at the vortex finder's lip
+    tets of both signs, which the decomposition refused, and ~200 polyhedra too, which it accepted with their
+    negative tets turned over (overlapping)."""
+    flow = FlowField.from_file(CYCLONE, velocity="U", density=1.2, viscosity=1.88e-5)
+    tm = flow.mesh
+    assert tm.n_cells == 6768
+    vol = _tet_volumes(tm)
+    assert vol.min() > 0.0
+    # the volume the boundary encloses (divergence theorem over the boundary triangles, normals into the fluid):
+    # the tets fill it exactly once (turned-over tets would overlap and count twice)
+    a, b, c = (tm.points[tm.btri[:, i]] for i in range(3))
+    enclosed = -np.einsum("ij,ij->", np.cross(b - a, c - a), a) / 6.0
+    assert vol.sum() == pytest.approx(enclosed, rel=1e-9)
+    # dust started across the inlet, stick walls: every grain ends stuck, escaped or flying, none lost; the big
+    # ones are flung at the walls, the small ones partly follow the flow up the vortex finder
+    rng = np.random.default_rng(3)
+    inlet = flow.face_patch == flow.patch_index("inlet")
+    fc, fn = flow.face_centre[inlet], flow.face_normal[inlet]
+    X = fc[rng.integers(0, len(fc), 300)] + 2e-3 * fn[0]
+    tr = Tracker(flow, patch_types={"inlet": "inlet", "outlet": "outlet"}, drag="schiller_naumann",
+                 gravity=(0, 0, -9.81), wall_models={"walls": Stick()}, max_time=2.0)
+    d = np.repeat([1e-6, 30e-6], len(X) // 2)
+    res = tr.run(X, d, 2650.0)
+    assert res.counts["lost"] == 0
+    small, big = res.fate[d == 1e-6], res.fate[d == 30e-6]
+    assert np.mean(big == 1) > 0.9 and np.mean(small == 2) > 0.1
