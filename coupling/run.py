@@ -231,7 +231,7 @@ def _tracker(scene, flow, types, models, seed, ph, nu) -> Tracker:
         gas_conductivity=scene.flow["gas_conductivity"], gas_heat_capacity=scene.flow["gas_heat_capacity"],
         thermophoresis=ph["thermophoresis"], brownian=ph["brownian"],
         particle_conductivity=scene.library.material(scene.particles["material"]).thermal_conductivity,
-        periodic=scene.boundaries["periodic"],
+        periodic=scene.boundaries["periodic"], near_wall_velocity=ph["near_wall_velocity"],
     )
 
 

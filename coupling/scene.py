@@ -177,6 +177,9 @@ PHYSICS = {
     "thermophoresis": Key(bool, False),
     # Li & Ahmadi (1992) Brownian motion at the gas temperature: needs [flow] temperature; the run's seed
     "brownian": Key(bool, False),
+    # the plain linear interpolation, or in the tets on a wall a wall-normal velocity ~ d^2 (continuity at a no-slip
+    # wall; tracking/push.py _wall_normal_quadratic, docs/tracking.md "Near-wall velocity")
+    "near_wall_velocity": Key(str, "linear", one_of("linear", "quadratic")),
 }
 WALL_COMMON = {
     "model": Key(str, "dem", one_of(*WALL_MODELS)),

@@ -77,7 +77,7 @@ PATCH_TYPES = {"wall": WALL, "inlet": INLET, "outlet": OUTLET, "symmetry": SYMME
 # integer parameters
 (IP_DRAG, IP_SLIP, IP_GRAV, IP_SAFF, IP_MAGNUS, IP_ROT, IP_SCHEME, IP_MAXSTEPS, IP_MAXBOUNCE, IP_INTERP,
  IP_RHOCOL, IP_MUCOL, IP_HASWALL, IP_DISP, IP_DLIFE, IP_SEED, IP_THERM, IP_THPH, IP_BROWN, IP_MFPCOL,
- N_IP) = range(21)
+ IP_NEARWALL, N_IP) = range(22)
 # float parameters
 (FP_COURANT, FP_TAULIM, FP_MAXDT, FP_TEND, FP_TOL, FP_MFP, FP_RHO, FP_MU, FP_GX, FP_GY, FP_GZ, FP_DTSCALE,
  FP_KG, FP_CPG, FP_KP, N_FP) = range(16)
@@ -86,7 +86,7 @@ PATCH_TYPES = {"wall": WALL, "inlet": INLET, "outlet": OUTLET, "symmetry": SYMME
 @numba.njit(cache=True, error_model="numpy")
 def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rhop,
              ev_tri, ev_n, ev_pos, lost_why,
-             F, tets, nbr, tetL, tet_cell, U, props, near_wall,
+             F, tets, nbr, tetL, tet_cell, U, props, near_wall, wall_nrm,
              btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
              lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
              temp, cpp, ttab, ptab):
@@ -139,6 +139,7 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
         # switches and parameters read once (in the loop every read is a load: the kernel's stores may alias them)
         saff, magnus, rot = ip[IP_SAFF] > 0, ip[IP_MAGNUS] > 0, ip[IP_ROT] > 0
         grav, haswall = ip[IP_GRAV] > 0, ip[IP_HASWALL] > 0
+        nearwall = ip[IP_NEARWALL] > 0 and interp == 0  # the wall-normal velocity ~ d^2 in the wall tets
         maxsteps, maxbounce = ip[IP_MAXSTEPS], ip[IP_MAXBOUNCE]
         rhocol, mucol = ip[IP_RHOCOL], ip[IP_MUCOL]
         mfpcol = ip[IP_MFPCOL]  # >= 0: the mean free path is the props column mfpcol (tracking.gas.KineticMeanFreePath)
@@ -202,6 +203,8 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                 c0 = _cycles()
             rho = rho0
             mu = mu0
+            wall_w = 1.0  # near_wall_velocity quadratic: the weight of the tet's vertices off the wall (~ d / d_i)
+            gw0 = gw1 = gw2 = 0.0  # and its gradient
             if interp == 0:
                 # barycentric coordinates written out (helpers taking arrays cost reference counting here)
                 d0_, d1_, d2_ = x[0] - F[k, 0], x[1] - F[k, 1], x[2] - F[k, 2]
@@ -236,6 +239,8 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                 i0, i1, i2, i3 = tets[k, 0], tets[k, 1], tets[k, 2], tets[k, 3]
                 for q in range(3):
                     u[q] = lam[0] * U[i0, q] + lam[1] * U[i1, q] + lam[2] * U[i2, q] + lam[3] * U[i3, q]
+                if nearwall and near_wall[k]:
+                    wall_w, gw0, gw1, gw2 = _wall_normal_quadratic(u, lam, k, tets, F, wall_nrm, U)
                 if rhocol >= 0:
                     c = rhocol
                     rho = (lam[0] * props[tets[k, 0], c] + lam[1] * props[tets[k, 1], c]
@@ -356,6 +361,12 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                         gn += G[q, m] * G[q, m]
                 if dt * dt * gn > courant * courant:
                     dt = courant / math.sqrt(gn)
+            if wall_w < 1.0:  # quadratic near-wall velocity: cover at most `courant` of the way to the wall per step,
+                # and at least `courant` of the particle's radius (w ~ d |grad w|: no endless approach to a corner)
+                rate = max(-(gw0 * v[0] + gw1 * v[1] + gw2 * v[2]), -(gw0 * u[0] + gw1 * u[1] + gw2 * u[2]))
+                room = max(wall_w, r * math.sqrt(gw0 * gw0 + gw1 * gw1 + gw2 * gw2))
+                if rate > 0.0 and dt * rate > courant * room:
+                    dt = courant * room / rate
             if tau < np.inf:
                 dt = min(dt, taulim * tau)
             dt = min(dt, maxdt)
@@ -696,6 +707,52 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
+def _wall_normal_quadratic(u, lam, k, tets, F, wn, U):
+    """near_wall_velocity = "quadratic", in a tet with vertices on a wall: the wall-normal velocity that its vertices
+    off the wall bring, linear in their weight w (the sum of their lambda, ~ the distance d from the wall near it),
+    scaled by w, so that it falls as d^2 towards the wall instead of d; n is the mean of the wall vertices'
+    normals ``wn`` (the area-weighted normals of the wall triangles around each wall point, zero off the walls).
+    At a no-slip wall continuity gives d(u_n)/dn = -div_t(u_t) = 0, so u_n = O(d^2); the linear interpolation's
+    O(d) normal velocity from a wall cell's centre value carries tracers onto the wall in finite time. The
+    tangential velocity stays linear in d, as it is at a no-slip wall. Returns (w, grad w): the push limits the
+    step to `courant` of the way to the wall (docs/tracking.md "Near-wall velocity")."""
+    n0 = n1 = n2 = 0.0
+    w = 0.0
+    g0 = g1 = g2 = 0.0
+    for j in range(4):
+        v = tets[k, j]
+        a0, a1, a2 = wn[v, 0], wn[v, 1], wn[v, 2]
+        if a0 * a0 + a1 * a1 + a2 * a2 > 0.0:
+            n0 += a0
+            n1 += a1
+            n2 += a2
+        else:
+            w += lam[j]
+            if j == 0:  # grad lambda_0 = -(grad lambda_1 + grad lambda_2 + grad lambda_3)
+                g0 -= F[k, 3] + F[k, 6] + F[k, 9]
+                g1 -= F[k, 4] + F[k, 7] + F[k, 10]
+                g2 -= F[k, 5] + F[k, 8] + F[k, 11]
+            else:
+                g0 += F[k, 3 * j]
+                g1 += F[k, 3 * j + 1]
+                g2 += F[k, 3 * j + 2]
+    nn = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+    if nn == 0.0 or w >= 1.0:
+        return 1.0, 0.0, 0.0, 0.0
+    n0, n1, n2 = n0 / nn, n1 / nn, n2 / nn
+    c = 0.0
+    for j in range(4):
+        v = tets[k, j]
+        if wn[v, 0] == 0.0 and wn[v, 1] == 0.0 and wn[v, 2] == 0.0:
+            c += lam[j] * (U[v, 0] * n0 + U[v, 1] * n1 + U[v, 2] * n2)
+    cf = (1.0 - max(w, 0.0)) * c
+    u[0] -= cf * n0
+    u[1] -= cf * n1
+    u[2] -= cf * n2
+    return w, g0, g1, g2
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _identity(R):
     for i in range(3):
         for m in range(3):
@@ -735,7 +792,7 @@ def _nudge(F, nbr, near_wall, k, x, n, r, L, lam, dl, tmp):
 @numba.njit(cache=True, error_model="numpy", parallel=True)
 def push(idx, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rhop,
          ev_tri, ev_n, ev_pos, lost_why,
-         F, tets, nbr, tetL, tet_cell, U, props, near_wall,
+         F, tets, nbr, tetL, tet_cell, U, props, near_wall, wall_nrm,
          btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
          lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
          temp, cpp, ttab, ptab):
@@ -747,7 +804,7 @@ def push(idx, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rho
     for c in numba.prange(nch):
         _advance(idx, c * n // nch, (c + 1) * n // nch, pos, vel, spin, tet, time, nstep, status, ncont, dtnext,
                  diam, rhop, ev_tri, ev_n, ev_pos, lost_why,
-                 F, tets, nbr, tetL, tet_cell, U, props, near_wall,
+                 F, tets, nbr, tetL, tet_cell, U, props, near_wall, wall_nrm,
                  btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
                  lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
                  temp, cpp, ttab, ptab)

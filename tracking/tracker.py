@@ -54,6 +54,11 @@ class Tracker:
     brownian: Brownian motion (Li & Ahmadi 1992) at the gas temperature (needs temperature= and drag), its
     Ornstein-Uhlenbeck step integrated exactly (tracking.brownian); random numbers from the particle's stream of
     seed and run(ids=...), keyed per step by its start time.
+    near_wall_velocity: 'linear' (default): the plain barycentric interpolation everywhere, as OpenFOAM's cellPoint;
+    'quadratic': in the tets with vertices on a wall, the wall-normal velocity falls as the square of the distance
+    to the wall (continuity at a no-slip wall), the tangential velocity linearly, and a step covers at most
+    `courant` of the way to the wall (point data only; cell data is used as given; docs/tracking.md
+    "Near-wall velocity").
     """
 
     def __init__(self, flow, patch_types=None, drag="stokes", slip_correction=True, mean_free_path=6.8e-8,
@@ -63,7 +68,7 @@ class Tracker:
                  profile=False, dispersion=None, turbulence=None, dispersion_time_scale=0.15,
                  dispersion_lifetime="fixed", seed=0, temperature=None, gas_conductivity=0.0257,
                  gas_heat_capacity=1005.0, thermophoresis=False, particle_conductivity=None, brownian=False,
-                 periodic=None):
+                 periodic=None, near_wall_velocity="linear"):
         self.flow = flow
         patch_types = dict(patch_types or {})
         pairs_given = [PeriodicPair.parse(p) for p in (periodic or [])]
@@ -80,6 +85,8 @@ class Tracker:
             raise InputError(f"drag={drag!r}: choose one of {sorted(DRAG_MODELS)} or None")
         if scheme not in SCHEMES:
             raise InputError(f"scheme={scheme!r}: choose one of {sorted(SCHEMES)}")
+        if near_wall_velocity not in ("quadratic", "linear"):
+            raise InputError(f"near_wall_velocity={near_wall_velocity!r}: choose 'quadratic' or 'linear'")
         if lift not in (None, "saffman_mei"):
             raise InputError(f"lift={lift!r}: choose 'saffman_mei' or None")
         mfp_law = mean_free_path if isinstance(mean_free_path, KineticMeanFreePath) else None
@@ -122,6 +129,7 @@ class Tracker:
         ip[K.IP_MAXSTEPS] = int(max_steps)
         ip[K.IP_MAXBOUNCE] = int(max_bounces)
         ip[K.IP_INTERP] = flow.interp_mode
+        ip[K.IP_NEARWALL] = int(near_wall_velocity == "quadratic")
         ip[K.IP_RHOCOL] = flow.density if isinstance(flow.density, int) else -1
         ip[K.IP_MUCOL] = flow.viscosity if isinstance(flow.viscosity, int) else -1
         fp = np.zeros(K.N_FP)
@@ -158,6 +166,13 @@ class Tracker:
         self.rec_nbr, self.rec_tets = record_neighbours(rec), record_vertices(rec)
         self.walls = WallIndex(tm.points, tm.btri, flow.btri_normal, self.btype == K.WALL, flow.lo, flow.hi)
         ip[K.IP_HASWALL] = int(len(self.walls.ids) > 0)
+        # the near-wall velocity (push._wall_normal_quadratic): each wall point's normal, the area-weighted mean of
+        # the wall triangles around it, zero off the walls; not built when off, with cell data or without walls
+        self.wall_point_normal = np.zeros((1, 3))
+        if ip[K.IP_NEARWALL] and ip[K.IP_HASWALL] and flow.interp_mode == 0:
+            self.wall_point_normal = wall_point_normals(tm.points, tm.btri[self.btype == K.WALL])
+        else:
+            ip[K.IP_NEARWALL] = 0
         # turbulent dispersion: the table of k, epsilon (and wall distance, u_tau for the CRW) at the points
         self.dispersion = dispersion
         self.turb = np.zeros((0, 0))
@@ -330,6 +345,7 @@ class Tracker:
             n_batches += 1
             K.push(idx, X, V, spin, tet, t, nstep, status, ncont, dtnext, d, rp, ev_tri, ev_n, ev_pos, lost_why,
                    self.rec, self.rec_tets, self.rec_nbr, flow.tet_L, tm.tet_cell, U, props, near,
+                   self.wall_point_normal,
                    self.btype, W.TRI, W.TN, W.tlo, W.thi, wg.origin, wg.inv_h, wg.dims, wg.start, wg.items,
                    lg.origin, lg.inv_h, lg.dims, lg.start, lg.items, self.ip, fp, prof, pid, dstate, dcount,
                    self.turb, temp, cpp, self.ttab, self.ptab)
@@ -470,3 +486,20 @@ def _array(a, name, shape, positive=False):
     if positive and np.any(arr <= 0):
         raise InputError(f"{name}: must be positive (min {arr.min():g})")
     return arr
+
+
+def wall_point_normals(points, tris) -> np.ndarray:
+    """(len(points), 3): at each vertex of the wall triangles ``tris``, the unit area-weighted mean of their normals
+    (into the fluid); zero at every other point. (A vertex of a zero-thickness baffle, wall on both sides, gets
+    ~zero: the push then treats it as off the wall.)"""
+    a, b, c = (points[tris[:, i]] for i in range(3))
+    area_normal = np.cross(b - a, c - a)
+    out = np.zeros((len(points), 3))
+    for i in range(3):
+        np.add.at(out, tris[:, i], area_normal)
+    norm = np.linalg.norm(out, axis=1)
+    on = norm > 1e-12 * np.maximum(np.abs(area_normal).max(), 1e-300)
+    out[on] /= norm[on, None]
+    out[~on] = 0.0
+    return out
+
