@@ -1,11 +1,13 @@
-"""Both sides of the peer comparisons (benchmarks/bench_openfoam.py, cases/openfoam_tutorials/peer_pipeCyclic.py
-and peer_squareBend.py): the dictionaries of an icoUncoupledKinematicParcelFoam run that tracks one-way parcels
-through a frozen flow (as the solver's hopper tutorial: no equations are solved), the parcels' stick fates read
-back from patchPostProcessing, the bouncestick scene of the same run (``peer_scene``), and a timer of either
-process with its peak memory."""
+"""Both sides of the peer comparisons (benchmarks/bench_openfoam.py, cases/openfoam_tutorials/peer_pipeCyclic.py,
+peer_squareBend.py and peer_cyclone.py): the dictionaries of an icoUncoupledKinematicParcelFoam run that tracks
+one-way parcels through a frozen flow (as the solver's hopper tutorial: no equations are solved), the parcels'
+stick fates read back from patchPostProcessing, the bouncestick scene of the same run (``peer_scene``), a timer of
+either process with its peak memory, and the whole alternating run of a tutorial with stick walls
+(``stick_peer``)."""
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -274,3 +276,91 @@ max_steps = {max_steps}
 directory = "{out_dir}"
 picture = false
 """
+
+
+def on_wall(case: Path, env, diameters, within: float, patch="walls"):
+    """Per diameter, OpenFOAM's parcels that end on the wall patch: stuck (inactive), or still active with their
+    centre within ``within`` of their diameter of it (its zero-area faces, as on an axis, left out): (on the wall,
+    of which active), from foamToVTK's export of the last time. OpenFOAM's parcels are points: one carried onto a
+    wall by a velocity that vanishes there comes to rest on it without its centre crossing the face, and so
+    without the 'stick' fate (peer_cyclone.py, peer_pipeCyclic.py)."""
+    import pyvista as pv
+
+    subprocess.run(["foamToVTK", "-case", str(case), "-latestTime"], capture_output=True, env=env, check=True)
+    cloud = next((case / "VTK" / "lagrangian").rglob("*.vtp"))
+    walls = next(p for p in (case / "VTK").rglob(f"{patch}.vtp") if "lagrangian" not in str(p))
+    m = pv.read(cloud)
+    w = pv.read(walls).triangulate().compute_cell_sizes()
+    w = w.extract_cells(np.flatnonzero(w.cell_data["Area"] > 1e-12)).extract_surface(algorithm="dataset_surface")
+    dist = np.abs(pv.PolyData(np.asarray(m.points, float)).compute_implicit_distance(w)["implicit_distance"])
+    d = np.asarray(m.point_data["d"], float)
+    active = np.asarray(m.point_data["active"]) > 0
+    there = ~active | (dist <= within * d)
+    count = np.array([int(np.count_nonzero(there & np.isclose(d, di, rtol=1e-6))) for di in diameters])
+    resting = np.array([int(np.count_nonzero(active & there & np.isclose(d, di, rtol=1e-6))) for di in diameters])
+    return count, resting
+
+
+def openfoam_fates(log: str, stuck) -> dict:
+    """stuck / escaped / active from an OpenFOAM run's last cloud report (active = parcels in the system not
+    stuck)."""
+    in_system = int(re.findall(r"Current number of parcels\s*=\s*(\d+)", log)[-1])
+    escaped = int(re.findall(r"Parcel fate: system.*?\n\s*-\s*escape\s*=\s*(\d+)", log, flags=re.S)[-1])
+    return {"stuck": int(np.sum(stuck)), "escaped": escaped, "active": in_system - int(np.sum(stuck))}
+
+
+def stick_peer(flow: Path, tutorial: str, *, diameters, points, count: int, velocity, end_time: float,
+               delta_t: float, rho: float, nu: float, walls: str, interactions: str, rounds: int, workdir=None,
+               reader="case") -> dict:
+    """One peer run with stick walls on the OpenFOAM case ``flow``: quartz of ``diameters`` from ``points``
+    (``count`` per diameter) at ``velocity`` until ``end_time``, OpenFOAM (``interactions``: its localInteraction
+    patch list, ``walls``: the wall patch whose hits it records) and bouncestick (the case folder, or with
+    ``reader="vtk"`` its foamToVTK export: ``flow``/VTK/<case>_<T>.vtm), alternating for ``rounds`` after a
+    warm-up of ours; prints each round (whole process, peak RSS, stuck per diameter, fates), the ratios per round
+    and the capture per diameter of both (OpenFOAM's stuck and touching: :func:`on_wall`) with their difference
+    in binomial standard errors. Returns
+    {"openfoam": [(wall, rss, stuck, fates)...], "bouncestick": [...]}. The folder is removed unless given."""
+    work = peer_workdir(flow, tutorial, workdir, points)
+    file = flow if reader == "case" else sorted((flow / "VTK").glob("*.vtm"))[-1]
+    scene = work / "scene.toml"
+    scene.write_text(peer_scene(f'file = "{file}"', f'walls = ["{walls}"]\noutlets = ["outlet"]\ninlets = ["inlet"]',
+                                diameters, count, work / "starts.csv", velocity, rho, rho * nu, end_time,
+                                10_000_000, work / "results"))
+    ours = [sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--quiet"]
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    timed_process(ours, env)  # warm-up: kernels, the prepared mesh in the cache
+    rows = {"openfoam": [], "bouncestick": []}
+    for r, who in alternating(rounds):
+        if who == "openfoam":
+            case = work / "openfoam"
+            copy_frozen_flow(flow, case)
+            write_system(case, end_time, delta_t)
+            write_constant(case, rho, nu)
+            write_cloud(case, diameters, points, velocity, 2650.0, interactions, walls)
+            wall, rss, _, log = timed_process(["icoUncoupledKinematicParcelFoam", "-case", str(case)], of_env())
+            stuck = stuck_per_diameter(case, diameters)
+            fates = openfoam_fates(log, stuck)
+        else:
+            wall, rss, _, _ = timed_process(ours, env)
+            summary = json.loads((work / "results" / "summary.json").read_text())
+            stuck = np.array([row["stuck"] for row in summary["per_diameter"]])
+            fates = {k: summary["fates"][k] for k in ("stuck", "escaped", "active", "lost")}
+        rows[who].append((wall, rss, stuck, fates))
+        print(f"round {r + 1}, {who:11s}: whole process {wall:6.2f} s, peak RSS {rss:5.0f} MB, stuck per "
+              f"diameter {stuck.tolist()}, fates {fates}", flush=True)
+    of, bs = rows["openfoam"], rows["bouncestick"]
+    touching, resting = on_wall(work / "openfoam", of_env(), diameters, within=0.5)
+    pairs = list(zip(of, bs, strict=True))
+    print("whole process OpenFOAM / bouncestick per round: " + ", ".join(f"{a[0] / b[0]:.2f}" for a, b in pairs))
+    print("peak RSS bouncestick / OpenFOAM per round: " + ", ".join(f"{b[1] / a[1]:.2f}" for a, b in pairs))
+    print(f"capture ({count} per diameter): bouncestick stuck (the sphere touched the wall); OpenFOAM stuck (its "
+          f"centre crossed a wall face) and touching (stuck, or active with its centre within its radius of the wall)")
+    for i, d in enumerate(diameters):
+        pa, pt, pb = of[-1][2][i] / count, touching[i] / count, bs[-1][2][i] / count
+        se = np.sqrt(max(pt * (1 - pt) + pb * (1 - pb), 1e-12) / count)
+        print(f"  d = {d * 1e6:6.1f} um: OpenFOAM stuck {pa:.3f}, touching {pt:.3f} ({resting[i]} active); "
+              f"bouncestick {pb:.3f}; bouncestick - OpenFOAM touching {pb - pt:+.3f} = {(pb - pt) / se:+.1f} "
+              f"standard errors")
+    if not workdir:
+        shutil.rmtree(work, ignore_errors=True)
+    return rows

@@ -21,7 +21,6 @@ import argparse
 import json
 import os
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
@@ -60,27 +59,7 @@ def run_openfoam(case: Path):
     wall, rss, _, log = fl.timed_process(["icoUncoupledKinematicParcelFoam", "-case", str(case)], env)
     (case / "log.icoUncoupledKinematicParcelFoam").write_text(log)
     stuck = fl.stuck_per_diameter(case, DIAMETERS)
-    return wall, rss, stuck, log, on_wall(case, env)
-
-
-def on_wall(case: Path, env):
-    """Per diameter, OpenFOAM's parcels that end on the wall: stuck (inactive) or still active but within 1e-3 of
-    their diameter of the wall patch (its zero-area faces on the axis left out); from foamToVTK's export."""
-    import pyvista as pv
-
-    subprocess.run(["foamToVTK", "-case", str(case), "-latestTime"], capture_output=True, env=env, check=True)
-    cloud = next((case / "VTK" / "lagrangian").rglob("*.vtp"))
-    walls = next(p for p in (case / "VTK").rglob("walls.vtp") if "lagrangian" not in str(p))
-    m = pv.read(cloud)
-    w = pv.read(walls).triangulate().compute_cell_sizes()
-    w = w.extract_cells(np.flatnonzero(w.cell_data["Area"] > 1e-12)).extract_surface(algorithm="dataset_surface")
-    dist = np.abs(pv.PolyData(np.asarray(m.points, float)).compute_implicit_distance(w)["implicit_distance"])
-    d = np.asarray(m.point_data["d"], float)
-    active = np.asarray(m.point_data["active"]) > 0
-    there = ~active | (dist <= 1e-3 * d)
-    count = np.array([int(np.count_nonzero(there & np.isclose(d, di, rtol=1e-6))) for di in DIAMETERS])
-    resting = np.array([int(np.count_nonzero(active & there & np.isclose(d, di, rtol=1e-6))) for di in DIAMETERS])
-    return count, resting
+    return wall, rss, stuck, log, fl.on_wall(case, env, DIAMETERS, within=1e-3)
 
 
 def scene_text(points_file, count, out_dir, reader="case"):
