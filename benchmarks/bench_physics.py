@@ -15,6 +15,8 @@ Configurations (each one switch on, everything else as 'off'):
   brownian  + Brownian motion (Li & Ahmadi 1992; [physics] brownian; at the gas temperature, so heating is on too)
   kinetic_mfp  + the slip correction at the local mean free path ([physics] mean_free_path = { law = "kinetic" };
             on the gas temperature, without heating the particles)
+  near_wall_quadratic  + the wall-normal velocity ~ d^2 in the tets on the walls, and steps limited to courant of
+            the way to the wall ([physics] near_wall_velocity = "quadratic")
 
 The mesh and flow are bench_tracking.py's (Kuhn-split box, 3-D Taylor-Green cell, 10 m/s in a 0.1 m box, walls
 all round, 10 um particles of 2500 kg/m3), with a RANS-like turbulence field added, k = 1.5 (0.1 |U|)^2 + 0.01
@@ -58,6 +60,7 @@ CONFIGS = {
     "brownian": ({"temperature": "T", "brownian": True, "seed": 1},
                  {"temperatures": T0, "heat_capacity": HEAT_CAPACITY}),
     "kinetic_mfp": ({"mean_free_path": KineticMeanFreePath()}, {}),
+    "near_wall_quadratic": ({"near_wall_velocity": "quadratic"}, {}),
 }
 
 
@@ -120,12 +123,12 @@ def main(argv=None):
             rate[name].append(s / cpu)
             per_particle[name].append(cpu / len(X))
     print(f"load average {load0:.2f} before, {os.getloadavg()[0]:.2f} after; CPU time (all threads)")
-    print(f"{'config':>14} {'steps/particle':>15} {'steps/CPU-s (median, range)':>34} {'ratio':>6} "
+    print(f"{'config':>20} {'steps/particle':>15} {'steps/CPU-s (median, range)':>34} {'ratio':>6} "
           f"{'CPU us/particle':>16} {'ratio':>6}")
     base_r, base_p = np.median(rate["off"]), np.median(per_particle["off"])
     for name in names:
         r, pp = np.median(rate[name]), np.median(per_particle[name])
-        print(f"{name:>14} {steps[name]:>15.1f} {r:>12.3e} ({min(rate[name]):.2e}-{max(rate[name]):.2e}) "
+        print(f"{name:>20} {steps[name]:>15.1f} {r:>12.3e} ({min(rate[name]):.2e}-{max(rate[name]):.2e}) "
               f"{r / base_r:>6.2f} {pp * 1e6:>16.2f} {pp / base_p:>6.2f}")
 
 
