@@ -60,6 +60,21 @@ def timed_process(cmd, env, marks=()):
     return wall, usage.ru_maxrss / 1024.0, seen, text
 
 
+def peer_arguments(doc: str, argv=None, count=200, seed=1, reader_help=None):
+    """The command line of a tutorial's peer script: --count (parcels per diameter), --rounds, --seed, --workdir,
+    and --reader case|vtk (which of the tutorial's two forms bouncestick reads)."""
+    import argparse
+
+    ap = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--count", type=int, default=count, help=f"parcels per diameter (default {count})")
+    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=seed)
+    ap.add_argument("--workdir", help="keep the cases here (default: a temporary folder, removed)")
+    ap.add_argument("--reader", choices=["case", "vtk"], default="case",
+                    help=reader_help or "bouncestick reads the case folder (default) or its foamToVTK export")
+    return ap.parse_args(argv)
+
+
 def alternating(rounds: int, first="openfoam", second="bouncestick"):
     """(round, who) for ``rounds`` rounds of the two codes, their order swapped each round, so that a drift of
     the machine's load hits both alike."""

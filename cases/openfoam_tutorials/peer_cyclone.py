@@ -18,7 +18,6 @@ centre reaches the wall, ours when the sphere touches it.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -37,13 +36,7 @@ def starts(count, seed):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--count", type=int, default=200, help="parcels per diameter (default 200)")
-    ap.add_argument("--rounds", type=int, default=2)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--workdir", help="keep the cases here (default: a temporary folder, removed)")
-    ap.add_argument("--reader", choices=["case", "vtk"], default="case")
-    args = ap.parse_args(argv)
+    args = fl.peer_arguments(__doc__, argv)
     fl.stick_peer(FLOW, "cyclone", diameters=(1e-6, 3e-6, 10e-6, 30e-6), points=starts(args.count, args.seed),
                   count=args.count, velocity=(-10.0, 0.0, 0.0), end_time=1.0, delta_t=1e-3, rho=1.2, nu=1.568e-5,
                   walls="walls", interactions="""            walls { type stick; }

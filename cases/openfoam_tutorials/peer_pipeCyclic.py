@@ -17,7 +17,6 @@ wall time of each, OpenFOAM / bouncestick per round.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import shutil
@@ -79,15 +78,9 @@ def run_ours(scene: Path, out: Path):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--count", type=int, default=300, help="parcels per diameter (default 300)")
-    ap.add_argument("--rounds", type=int, default=2)
-    ap.add_argument("--seed", type=int, default=5)
-    ap.add_argument("--workdir", help="keep the cases here (default: a temporary folder, removed)")
-    ap.add_argument("--reader", choices=["case", "vtk"], default="case",
-                    help="bouncestick reads the case folder (default) or its foamToVTK export (point values from "
-                         "OpenFOAM's own cell-to-point interpolation)")
-    args = ap.parse_args(argv)
+    args = fl.peer_arguments(__doc__, argv, count=300, seed=5,
+                             reader_help="bouncestick reads the case folder (default) or its foamToVTK export (point "
+                                         "values from OpenFOAM's own cell-to-point interpolation)")
     pts = starts(args.count, args.seed)
     work = fl.peer_workdir(FLOW, "pipeCyclic", args.workdir, pts)
     write_openfoam(work / "openfoam", pts)

@@ -3,7 +3,7 @@ on the squareBend tutorial's flow (112 000 hexahedra), the same parcels, alterna
 peak memory of each, and where the parcels end.
 
     cases/openfoam_tutorials/make_flows.sh squareBend        # run/squareBend (once)
-    python cases/openfoam_tutorials/peer_squareBend.py [--count 200] [--rounds 2] [--workdir DIR]
+    python cases/openfoam_tutorials/peer_squareBend.py [--count 200] [--rounds 2] [--workdir DIR] [--reader vtk]
 
 Both codes track quartz (2650 kg/m3) of 1, 10 and 50 um, `count` of each, started at the same random points just
 inside the inlet (x = -49 mm, 30 <= y <= 70 mm, |z| <= 20 mm) at (10, 0, 0) m/s, for 0.2 s, in the frozen converged
@@ -16,7 +16,6 @@ this mesh; docs/tracking.md).
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -35,16 +34,11 @@ def starts(count, seed):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--count", type=int, default=200, help="parcels per diameter (default 200)")
-    ap.add_argument("--rounds", type=int, default=2)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--workdir", help="keep the cases here (default: a temporary folder, removed)")
-    args = ap.parse_args(argv)
+    args = fl.peer_arguments(__doc__, argv)
     fl.stick_peer(FLOW, "squareBend", diameters=(1e-6, 10e-6, 50e-6), points=starts(args.count, args.seed),
                   count=args.count, velocity=(10.0, 0.0, 0.0), end_time=0.2, delta_t=1e-4, rho=1.2, nu=1.5e-5,
                   walls="walls", interactions="""            walls { type stick; }
-            "(inlet|outlet)" { type escape; }""", rounds=args.rounds, workdir=args.workdir)
+            "(inlet|outlet)" { type escape; }""", rounds=args.rounds, workdir=args.workdir, reader=args.reader)
 
 
 if __name__ == "__main__":
