@@ -34,7 +34,8 @@ import numpy as np
 FORMAT = 4  # bump when the stored arrays change meaning
 _MAGIC = b"BSFLOW04"  # the file's first 8 bytes; then the header's length (8 bytes, little endian), the header
 _ALIGN = 64
-_CODE = ("mesh.py", "flow.py", "locate.py", "cache.py")  # the preparation code: its source is part of the key
+# the preparation code: its source is part of the key
+_CODE = ("mesh.py", "tet_split.py", "flow.py", "locate.py", "cache.py")
 _OFF = {"0", "off", "false", "no"}
 
 

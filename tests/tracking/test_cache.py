@@ -245,3 +245,20 @@ def test_patch_matching_falls_back(change, tmp_path, monkeypatch):
     assert flow.patch_names == ref.patch_names
     assert np.array_equal(flow.face_patch, ref.face_patch)
     assert calls == ({"nearest": 3, "geometric": 0} if change == "rounded" else {"nearest": 0, "geometric": 3})
+
+
+@pytest.mark.parametrize("module", ["mesh.py", "tet_split.py", "flow.py", "locate.py"])
+def test_the_preparation_code_is_part_of_the_key(module, monkeypatch):
+    """An edit of any module that prepares the mesh (the tet split's repairs of warped cells included) makes a new
+    key, so that no entry prepared by other code is ever loaded."""
+    before = C._code_digest()
+    original = C._digest_file
+
+    def edited(path, h):
+        original(path, h)
+        if Path(path).name == module:
+            h.update(b"# an edit")
+
+    monkeypatch.setattr(C, "_digest_file", edited)
+    monkeypatch.setattr(C, "_code_hash", None)
+    assert C._code_digest() != before
