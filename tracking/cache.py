@@ -34,8 +34,9 @@ import numpy as np
 FORMAT = 4  # bump when the stored arrays change meaning
 _MAGIC = b"BSFLOW04"  # the file's first 8 bytes; then the header's length (8 bytes, little endian), the header
 _ALIGN = 64
-# the preparation code: its source is part of the key
-_CODE = ("mesh.py", "tet_split.py", "flow.py", "locate.py", "cache.py")
+# the preparation code: its source is part of the key (the readers' too: foam_dict gives the cached patch types,
+# series the files a foamToVTK export is read from)
+_CODE = ("mesh.py", "tet_split.py", "flow.py", "locate.py", "foam_dict.py", "series.py", "cache.py")
 _OFF = {"0", "off", "false", "no"}
 
 

@@ -247,7 +247,7 @@ def test_patch_matching_falls_back(change, tmp_path, monkeypatch):
     assert calls == ({"nearest": 3, "geometric": 0} if change == "rounded" else {"nearest": 0, "geometric": 3})
 
 
-@pytest.mark.parametrize("module", ["mesh.py", "tet_split.py", "flow.py", "locate.py"])
+@pytest.mark.parametrize("module", ["mesh.py", "tet_split.py", "flow.py", "locate.py", "foam_dict.py", "series.py"])
 def test_the_preparation_code_is_part_of_the_key(module, monkeypatch):
     """An edit of any module that prepares the mesh (the tet split's repairs of warped cells included) makes a new
     key, so that no entry prepared by other code is ever loaded."""
