@@ -10,7 +10,7 @@ from importlib.metadata import PackageNotFoundError, version
 
 from .errors import InputError
 from .materials import Material, Pair, load_library
-from .model import RESULT_KEYS, ImpactModel, ImpactResult
+from .options import RESULT_KEYS
 
 try:
     __version__ = version("bouncestick")
@@ -19,3 +19,14 @@ except PackageNotFoundError:  # running from a source tree that was never instal
 
 __all__ = ["__version__", "ImpactModel", "ImpactResult", "InputError", "Material", "Pair", "RESULT_KEYS",
            "load_library"]
+
+
+def __getattr__(name):
+    """ImpactModel and ImpactResult on first use (PEP 562): the DEM's numba kernels load only when a program uses
+    them, not for a run whose walls are another model."""
+    if name in ("ImpactModel", "ImpactResult"):
+        from . import model
+
+        return getattr(model, name)
+    raise AttributeError(f"module 'bouncestick' has no attribute {name!r}")
+

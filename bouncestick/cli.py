@@ -14,19 +14,16 @@ import sys
 import time
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import InputError, require
 from .kernels.layout import HISTORY_COLUMNS, TANGENTIAL_LAWS
-from .model import (
-    DEFAULT_TOLERANCE,
-    INTEGRATORS,
-    RESULT_KEYS,
-    VALIDITY_DOC,
-    ImpactModel,
-    check_integrator_options,
-)
+from .options import DEFAULT_TOLERANCE, INTEGRATORS, RESULT_KEYS, VALIDITY_DOC, check_integrator_options
+
+if TYPE_CHECKING:
+    from .model import ImpactModel
 
 
 def _number(text: str) -> float:
@@ -97,6 +94,8 @@ def build_model(args) -> ImpactModel:
             if given:
                 raise InputError(f"{flag} needs --integrator verlet (the {args.integrator or INTEGRATORS[0]} "
                                  "integrator has the damped cundall_strack law only)")
+    from .model import ImpactModel  # the DEM on first use: `bouncestick run` with other walls never loads it
+
     return ImpactModel.from_names(
         args.particle, args.wall, args.materials, e0=args.e0, work_of_adhesion=args.work_of_adhesion,
         friction=args.friction, yield_stress=args.yield_stress, without=args.without, **numerics,

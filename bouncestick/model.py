@@ -27,6 +27,15 @@ from .errors import InputError, require
 from .kernels import layout as L
 from .kernels.damping import EFFECTIVE_MASS_FACTOR, alpha_tsuji
 from .materials import PAIR_KEY_OF_FAMILY, Library, Material, Pair, Table, load_library
+from .options import (  # noqa: F401  (re-exported: they were defined here)
+    DEFAULT_INTEGRATOR,
+    DEFAULT_TOLERANCE,
+    INTEGRATORS,
+    MAX_TOLERANCE,
+    RESULT_KEYS,
+    VALIDITY_DOC,
+    check_integrator_options,
+)
 from .solver import N_OUT, resolve, resolve_batch, resolve_batch_pairs
 
 #: Default gas: air at 293 K and 1 atm (the paper's squeeze-film study used 1.5e-5 Pa s).
@@ -40,12 +49,6 @@ DEFAULT_X0_RATIO = 0.01
 DEFAULT_ROLLING_RATIO = 0.06
 #: Time-step factor f_dt of eq 4 (paper's choice), for integrator "verlet".
 DEFAULT_FDT = 1e-4
-#: Time integrators (bouncestick.integrators), the default first.
-INTEGRATORS = L.INTEGRATORS
-DEFAULT_INTEGRATOR = L.INTEGRATORS[0]
-#: Local error tolerance of the adaptive integrator (docs/physics.md, Adaptive integrator), and its range.
-DEFAULT_TOLERANCE = 3e-6
-MAX_TOLERANCE = 0.1
 #: History rows the adaptive integrator can write (steps + events; an impact takes tens to hundreds).
 ADAPTIVE_HISTORY_ROWS = 20_000
 #: A contact still unresolved after this many T_c is declared stuck (outcome 'stuck_timeout').
@@ -59,12 +62,6 @@ MIN_DIAMETER = 1e-8
 MAX_SPEED = 1e4
 WARN_SPEED = 1000.0
 MAX_OVERLAP_RATIO = 1.0
-VALIDITY_DOC = "docs/physics.md, Validity range"
-
-RESULT_KEYS = (
-    "stuck", "cor_n", "cor_t", "omega", "contact_time", "max_overlap", "max_normal_force", "steps",
-    "outcome", "vn_rebound", "vt_rebound", "time_step",
-)
 
 
 @dataclass(frozen=True)
@@ -133,19 +130,6 @@ def validity_warnings(diameter, speed, max_overlap) -> np.ndarray:
             parts.append(f"peak overlap {ratio[i]:.3g} R > {MAX_OVERLAP_RATIO:g} R (particle radius)")
         out[i] = "; ".join(parts)
     return out
-
-
-def check_integrator_options(integrator, fdt, tolerance, prefix: str = "") -> None:
-    """InputError for numerics given to the integrator that does not use them: ``fdt`` is the step of
-    "verlet", ``tolerance`` the accuracy of "adaptive" (None = not given; ``prefix`` "--" for CLI flags)."""
-    name = DEFAULT_INTEGRATOR if integrator is None else integrator
-    require(name in INTEGRATORS, f"{prefix}integrator", name, "one of " + ", ".join(INTEGRATORS))
-    if fdt is not None and name != "verlet":
-        raise InputError(f"{prefix}fdt is the time step of the verlet integrator; give {prefix}integrator verlet "
-                         f"with it (the {name} integrator takes {prefix}tolerance), got fdt {fdt!r}")
-    if tolerance is not None and name == "verlet":
-        raise InputError(f"{prefix}tolerance is the accuracy of the adaptive integrator; the verlet integrator "
-                         f"takes {prefix}fdt, got tolerance {tolerance!r}")
 
 
 def composite_modulus(p: Material, w: Material) -> float:

@@ -10,9 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from bouncestick import ImpactModel
 from bouncestick.errors import InputError
-from bouncestick.model import check_integrator_options
+from bouncestick.options import check_integrator_options
 from tracking import FlowField, Sutherland, Tracker
 from tracking.errors import FlowFieldError, PatchError
 from tracking.errors import InputError as TrackingInputError
@@ -159,6 +158,8 @@ def make_wall_model(table: dict, scene: Scene, name: str, max_speed: float = 100
                                   ("tangential_damping", table["tangential_damping"])) if v is not None}
     particle, wall = scene.particles["material"], table["material"]
     if model in ("dem", "dem_surrogate"):
+        from bouncestick.model import ImpactModel  # the DEM's kernels load only for DEM walls
+
         plugin = ImpactModel.from_names(particle, wall, scene.library, without=table["without"], **overrides,
                                         **numerics)
         if model == "dem_surrogate":
