@@ -214,6 +214,7 @@ class FlowField:
         self.volume = volume
         self.source = volume.source
         self.mesh = tm = decompose(volume)
+        self._mesh_notes = list(tm.notes)
         self._set_fields(velocity, density, viscosity, cell_data_to_points)
         self.tet_L = np.ascontiguousarray(np.cbrt(tm.cell_volume)[tm.tet_cell])
         # the frames inside the push's per-tet records (locate.tet_records): location and interpolation read
@@ -307,7 +308,7 @@ class FlowField:
             arrays["poly_" + name] = arr
         header = {"point_data": list(vol.point_data), "cell_data": list(vol.cell_data), "n_cells": vol.n_cells,
                   "patch_names": list(self.patch_names), "patch_file_types": self.patch_file_types,
-                  "thin_axis": self.thin_axis, "uncovered": self._uncovered_info}
+                  "thin_axis": self.thin_axis, "uncovered": self._uncovered_info, "mesh_notes": self._mesh_notes}
         return arrays, header
 
     @classmethod
@@ -326,6 +327,7 @@ class FlowField:
         self.patch_names = tuple(header["patch_names"])
         self.patch_file_types = dict(header["patch_file_types"])
         self.thin_axis = int(header["thin_axis"])
+        self._mesh_notes = list(header.get("mesh_notes", []))
         self._describe_uncovered(header["uncovered"])
         self._set_fields(velocity, density, viscosity, cell_data_to_points)
         self.cache_info = {"cache": "hit"}
@@ -471,7 +473,8 @@ class FlowField:
     def _describe_uncovered(self, info):
         """flow.notes and flow.uncovered for the boundary faces that no patch covers (info from _assign_patches)."""
         self._uncovered_info = info
-        self.notes = []  # one-line remarks on how the field was read (the run driver prints them)
+        self.notes = list(getattr(self, "_mesh_notes", []))  # one-line remarks on how the field was read (the run
+        # driver prints them)
         self.uncovered = ""  # where the boundary faces that no patch covers are, if they need a type
         n_unc = info["n"]
         if not n_unc:

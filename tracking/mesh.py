@@ -203,6 +203,7 @@ class TetMesh:
     cell_volume: np.ndarray  # (ncell,)
     cell_centre: np.ndarray  # (ncell, 3)
     cell_vertices: list  # per block: (conn, ids) to average point values into cell centres
+    notes: list = field(default_factory=list)  # what the split says of the mesh (tangled cells it kept)
 
     @property
     def n_faces(self):
@@ -279,6 +280,11 @@ class PreparedVolume:
                 for i, c in enumerate(p["cell"])]
 
 
+#: tangled cells that no repair untangles are kept (with a note) while they are at most this share of the mesh's
+#: cells (the snapped motorBike tutorial: 8 of 353 525); more, and the mesh is refused as inverted
+TANGLED_SHARE = 1e-3
+
+
 def _cell_error(kind, ids, centres, what):
     ids = np.asarray(ids)
     show = ", ".join(f"cell {int(i)} at ({c[0]:.4g}, {c[1]:.4g}, {c[2]:.4g})"
@@ -353,10 +359,17 @@ def decompose(vm: VolumeMesh) -> TetMesh:
     poly_cells = np.zeros(ncell, dtype=bool)
     for cid, _ in vm.polyhedra:
         poly_cells[cid] = True
-    mixed &= ~poly_cells
-    if mixed.any():
-        raise _cell_error("inverted", np.nonzero(mixed)[0], cell_centre,
+    notes = []
+    tangled = np.flatnonzero(mixed)
+    if len(tangled) and (len(tangled) > TANGLED_SHARE * ncell and not poly_cells[tangled].all()):
+        raise _cell_error("inverted", np.flatnonzero(mixed & ~poly_cells), cell_centre,
                           "tangled: its tet decomposition has volumes of both signs")
+    if len(tangled):  # a few snapped cells (or polyhedra) that no repair untangles: kept, and said
+        show = ", ".join(f"cell {int(i)} at ({c[0]:.4g}, {c[1]:.4g}, {c[2]:.4g})"
+                         for i, c in zip(tangled[:3], cell_centre[tangled[:3]], strict=True))
+        notes.append(f"{vm.source}: {len(tangled)} tangled cell(s) of {ncell} that no fan or moved point untangles "
+                     f"(tracking/tet_split.py) are tracked with their negative tets turned over, so a particle's "
+                     f"walk through them is approximate: {show}" + (" ..." if len(tangled) > 3 else ""))
     # all-negative cells use the mirrored node ordering convention: just flip them (and polyhedra per tet)
     swap = neg
     tets[swap, 1], tets[swap, 2] = tets[swap, 2].copy(), tets[swap, 1].copy()
@@ -422,7 +435,7 @@ def decompose(vm: VolumeMesh) -> TetMesh:
     face_cell = tet_cell[btet[face_tris[face_tri_start[:-1]]]]
     return TetMesh(points, npt0, tets, tet_cell, centre_point, nbr, np.ascontiguousarray(btri),
                    btri_face.astype(np.int64), face_tri_start, face_tris, fvs, fv, fc, fn, face_area,
-                   face_cell, cell_volume, cell_centre, cell_vertices)
+                   face_cell, cell_volume, cell_centre, cell_vertices, notes)
 
 
 def _split_cells(vm, pts0, points, centre_point, apex):

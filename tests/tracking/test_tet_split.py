@@ -117,3 +117,36 @@ def test_snapped_cyclone_mesh_is_split_into_positive_tets_that_fill_it():
     assert res.counts["lost"] == 0
     small, big = res.fate[d == 1e-6], res.fate[d == 30e-6]
     assert np.mean(big == 1) > 0.9 and np.mean(small == 2) > 0.1
+
+
+def _box_and_a_folded_hex(n):
+    """An n x n x n block of unit hexahedra and, apart from it, the folded hexahedron of the test above."""
+    g = np.arange(n + 1, dtype=float)
+    pts = np.array([[x, y, z] for z in g for y in g for x in g])
+    pid = lambda i, j, k: i + (n + 1) * (j + (n + 1) * k)  # noqa: E731
+    hexes = [[pid(i, j, k), pid(i + 1, j, k), pid(i + 1, j + 1, k), pid(i, j + 1, k), pid(i, j, k + 1),
+              pid(i + 1, j, k + 1), pid(i + 1, j + 1, k + 1), pid(i, j + 1, k + 1)]
+             for k in range(n) for j in range(n) for i in range(n)]
+    folded = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, -1], [0, 1, 1]], float)
+    hexes.append(list(range(len(pts), len(pts) + 8)))
+    m = meshio.Mesh(np.vstack([pts, folded + [n + 5.0, 0, 0]]), [("hexahedron", np.array(hexes))])
+    m.point_data["U"] = np.tile([1.0, 0.0, 0.0], (len(m.points), 1))
+    return m
+
+
+def test_a_few_cells_no_repair_untangles_are_kept_with_a_note(tmp_path, monkeypatch):
+    # 1 tangled cell of 1 001 (the share allowed is 1e-3 of the cells: OpenFOAM's snapped motorBike has 8 of
+    # 353 525); with fewer cells it is refused, as the single folded hexahedron above
+    m = _box_and_a_folded_hex(10)
+    path = tmp_path / "m.vtu"
+    m.write(path)
+    fresh = FlowField.from_file(path, cache=False)
+    note = [n for n in fresh.notes if "tangled cell(s)" in n]
+    assert len(note) == 1 and "1 tangled cell(s) of 1001" in note[0] and "cell 1000 at (15.5" in note[0]
+    # the note comes back with a cached entry
+    monkeypatch.setenv("BOUNCESTICK_CACHE_DIR", str(tmp_path / "cache"))
+    first, again = FlowField.from_file(path), FlowField.from_file(path)
+    assert list((tmp_path / "cache").iterdir())
+    assert again.notes == first.notes == fresh.notes
+    with pytest.raises(MeshError, match=r"1 inverted cell\(s\)"):
+        decompose(VolumeMesh.from_meshio(_box_and_a_folded_hex(9)))  # 1 of 730
