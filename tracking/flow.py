@@ -888,7 +888,8 @@ def read_openfoam_boundary_types(case):
         return {}
     text = read_without_comments(path)
     out = {}
-    for m in re.finditer(r"(\w[\w.:-]*)\s*\{([^{}]*)\}", text):
+    # a patch name is an OpenFOAM word: snappyHexMesh names them after the surface's regions, with ':', '%', ...
+    for m in re.finditer(r"([^\s{};\"()/]+)\s*\{([^{}]*)\}", text):
         name, body = m.group(1), m.group(2)
         t = re.search(r"\btype\s+(\w+)\s*;", body)
         if name == "FoamFile" or t is None:

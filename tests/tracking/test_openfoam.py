@@ -92,3 +92,22 @@ def test_all_force_models_with_rebounds_lose_nothing(case_flow):
     inside = res.fate == 0
     y = res.position[inside, 1]
     assert np.all((y >= d[inside] / 2 * (1 - 1e-6)) & (y <= 0.01 - d[inside] / 2 * (1 - 1e-6)))
+
+
+def test_boundary_types_of_patches_named_after_surface_regions(tmp_path):
+    """snappyHexMesh names patches after the surface's regions (the motorBike tutorial's
+    'motorBike_frt-fairing:001%1'): any OpenFOAM word is a patch name."""
+    from tracking.flow import read_openfoam_boundary_types
+
+    (tmp_path / "constant" / "polyMesh").mkdir(parents=True)
+    (tmp_path / "constant" / "polyMesh" / "boundary").write_text("""FoamFile { version 2.0; format ascii;
+    class polyBoundaryMesh; object boundary; }
+3
+(
+    motorBike_frt-fairing:001%1 { type wall; inGroups 2(motorBikeGroup wall); nFaces 5309; startFace 10; }
+    frontAndBack { type patch; nFaces 360; startFace 0; }
+    side+1 { type symmetryPlane; nFaces 2; startFace 5319; }
+)
+""")
+    assert read_openfoam_boundary_types(tmp_path) == {"motorBike_frt-fairing:001%1": "wall", "frontAndBack": None,
+                                                      "side+1": "symmetry"}
