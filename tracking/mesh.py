@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import FlowFieldError, MeshError
-from .tet_split import CellFaces, better_apexes, fan, kernel_points
+from .tet_split import CellFaces, apexes_without, better_apexes, duplicate_fan_triangles, fan, kernel_points
 
 # Faces of the linear VTK cells, ordered with outward normals (right-hand rule).
 FACE_TEMPLATES = {
@@ -326,12 +326,17 @@ def decompose(vm: VolumeMesh) -> TetMesh:
     centre_point[nontet] = npt0 + np.arange(len(nontet))
     points = np.vstack([pts0, cell_centre[nontet]])
 
-    # a warped cell (snappyHexMesh's snapped layers) can get tets of both signs: then its faces are fanned again
-    # from apexes positive on both sides, and a cell still tangled gets its point moved inside its faces
-    # (tracking/tet_split.py); the mesh is split again after each (its cost again, on such meshes only)
-    apex, moved = None, None
+    # a polyhedron whose two faces share two consecutive edges (a hanging point of snappyHexMesh between them)
+    # can get the same fan triangle from both: those faces are fanned again without it. A warped cell (snapped
+    # layers) can get tets of both signs: then its faces are fanned again from apexes positive on both sides, and
+    # a cell still tangled gets its point moved inside its faces (tracking/tet_split.py). The mesh is split again
+    # after each repair (its cost again, on such meshes only).
+    poly_cells = np.zeros(ncell, dtype=bool)
+    for cid, _ in vm.polyhedra:
+        poly_cells[cid] = True
+    apex, done, faces_of = {}, set(), None
     while True:
-        tets, tet_cell, tet_gf, face_layout, poly_faces = _split_cells(vm, pts0, points, centre_point, apex)
+        tets, tet_cell, tet_gf, face_layout, poly_faces = _split_cells(vm, pts0, points, centre_point, apex or None)
         tet_is_cell = is_tetcell[tet_cell]
         a, b, c, d = (points[tets[:, i]] for i in range(4))
         vol6 = np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a)
@@ -343,22 +348,42 @@ def decompose(vm: VolumeMesh) -> TetMesh:
         ntet = np.bincount(tet_cell, minlength=ncell)
         mixed = (nneg > 0) & (nneg < ntet)
         bad = np.union1d(np.unique(tet_cell[degenerate]), np.flatnonzero(mixed))
-        if len(bad) == 0 or moved is not None:
-            break
-        if apex is None:
-            apex = better_apexes(CellFaces(vm, FACE_TEMPLATES), points, cell_centre, bad)
-            if apex:
+        twice = duplicate_fan_triangles(tets, tet_cell, poly_cells[tet_cell]) if len(vm.polyhedra) else ()
+        if len(twice) and len(done) < 6:  # (a repair of another kind can make new ones: checked after each split)
+            done.add(f"shared{len(done)}")
+            faces_of = faces_of or CellFaces(vm, FACE_TEMPLATES)
+            fixed = apexes_without(faces_of, points, cell_centre, twice[:, 1:])
+            if fixed and any(apex.get(k) != v for k, v in fixed.items()):
+                apex.update(fixed)
                 continue
-        moved = kernel_points(tets, tet_cell, points, bad, centre_point, np.where(cell_volume < 0, -1.0, 1.0))
-        if len(moved) == 0:
-            break
+        if len(bad) and "apex" not in done:
+            done.add("apex")
+            faces_of = faces_of or CellFaces(vm, FACE_TEMPLATES)
+            better = {k: v for k, v in better_apexes(faces_of, points, cell_centre, bad).items() if k not in apex}
+            if better:
+                apex.update(better)
+                continue
+        if len(bad) and "point" not in done:
+            done.add("point")
+            moved = kernel_points(tets, tet_cell, points, bad, centre_point, np.where(cell_volume < 0, -1.0, 1.0))
+            if len(moved):
+                continue
+        # the face matching: a triangle that more than two tets share (the fans of faces that share two
+        # consecutive edges, in different cells) is fanned away too
+        tri, order, same = _tet_faces(tets, len(points))
+        triple = same[1:] & same[:-1]
+        if triple.any() and len(done) < 8:
+            done.add(f"triple{len(done)}")
+            faces_of = faces_of or CellFaces(vm, FACE_TEMPLATES)
+            fixed = apexes_without(faces_of, points, cell_centre, np.unique(tri[order[np.flatnonzero(triple)]], axis=0))
+            if fixed and any(apex.get(k) != v for k, v in fixed.items()):
+                apex.update(fixed)
+                continue
+        break
     # ---- orientation, degenerate and inverted cells
     if degenerate.any():
         bad = np.unique(tet_cell[degenerate])
         raise _cell_error("degenerate", bad, cell_centre, "zero or near-zero volume")
-    poly_cells = np.zeros(ncell, dtype=bool)
-    for cid, _ in vm.polyhedra:
-        poly_cells[cid] = True
     notes = []
     tangled = np.flatnonzero(mixed)
     if len(tangled) and (len(tangled) > TANGLED_SHARE * ncell and not poly_cells[tangled].all()):
@@ -375,19 +400,13 @@ def decompose(vm: VolumeMesh) -> TetMesh:
     tets[swap, 1], tets[swap, 2] = tets[swap, 2].copy(), tets[swap, 1].copy()
     cell_volume = np.abs(cell_volume)
 
-    # ---- face matching
+    # ---- face matching (the sort done in the loop above, before the flips: a flipped tet's faces opposite its
+    # vertices 1 and 2 swapped places with them, rows 4t+1 and 4t+2)
     nt = len(tets)
     opp = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])
-    tri = np.sort(tets[:, opp].reshape(-1, 3), axis=1)  # (4nt, 3), row = 4*t + i
-    if len(points) < 2**21:
-        key = (tri[:, 0] << 42) | (tri[:, 1] << 21) | tri[:, 2]
-        order = np.argsort(key, kind="stable")
-        sk = key[order]
-        same = sk[1:] == sk[:-1]
-    else:
-        order = np.lexsort((tri[:, 2], tri[:, 1], tri[:, 0]))
-        st = tri[order]
-        same = np.all(st[1:] == st[:-1], axis=1)
+    local = order % 4
+    moved_face = swap[order // 4] & ((local == 1) | (local == 2))
+    order = np.where(moved_face, order - local + 3 - local, order)
     if np.any(same[1:] & same[:-1]):
         i = np.nonzero(same[1:] & same[:-1])[0][0]
         t = order[i] // 4
@@ -436,6 +455,21 @@ def decompose(vm: VolumeMesh) -> TetMesh:
     return TetMesh(points, npt0, tets, tet_cell, centre_point, nbr, np.ascontiguousarray(btri),
                    btri_face.astype(np.int64), face_tri_start, face_tris, fvs, fv, fc, fn, face_area,
                    face_cell, cell_volume, cell_centre, cell_vertices, notes)
+
+
+def _tet_faces(tets, n_points):
+    """(tri, order, same): each tet's four faces as sorted vertex triples (row 4 t + i: the face opposite vertex
+    i), their sorted order, and whether each one in that order equals the next."""
+    opp = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])
+    tri = np.sort(tets[:, opp].reshape(-1, 3), axis=1)  # (4nt, 3), row = 4*t + i
+    if n_points < 2**21:
+        key = (tri[:, 0] << 42) | (tri[:, 1] << 21) | tri[:, 2]
+        order = np.argsort(key, kind="stable")
+        sk = key[order]
+        return tri, order, sk[1:] == sk[:-1]
+    order = np.lexsort((tri[:, 2], tri[:, 1], tri[:, 0]))
+    st = tri[order]
+    return tri, order, np.all(st[1:] == st[:-1], axis=1)
 
 
 def _split_cells(vm, pts0, points, centre_point, apex):

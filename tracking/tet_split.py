@@ -144,6 +144,44 @@ def better_apexes(cell_faces: CellFaces, points, cell_centre, cells) -> dict:
     return out
 
 
+def duplicate_fan_triangles(tets, tet_cell, in_polyhedron) -> np.ndarray:
+    """(cell, a, b, c) rows: fan triangles that two faces of one polyhedron both give (their tets' first three
+    vertices; the fourth is the cell point). Two faces sharing two consecutive edges a-m-b (a hanging point m of
+    snappyHexMesh, off the line a-b) both contain the triangle (a, m, b) when fanned from a or b; the two tets on
+    it cancel and the face matching finds it shared by more than two tets."""
+    sel = np.flatnonzero(in_polyhedron)
+    if not len(sel):
+        return np.zeros((0, 4), dtype=np.int64)
+    key = np.column_stack([tet_cell[sel], np.sort(tets[sel, :3], axis=1)])
+    rows, count = np.unique(key, axis=0, return_counts=True)
+    return rows[count > 1]
+
+
+def apexes_without(cell_faces: CellFaces, points, cell_centre, triangles) -> dict:
+    """Apexes for the faces whose fans give one of ``triangles`` (rows of three vertex ids: a triangle two faces of a
+    polyhedron both give, :func:`duplicate_fan_triangles`, or that more than two tets share): for each face of
+    each cell that has the triangle's three vertices, of the apexes whose fan does not contain the triangle, the
+    one whose smallest tet is largest over the face's two cells (ties: the smallest vertex id). {sorted vertex
+    tuple: apex vertex}."""
+    out = {}
+    for tri in np.asarray(triangles).tolist():
+        tri = set(tri)
+        for c in cell_faces.cells_with(sorted(tri)):
+            for f in cell_faces.faces(int(c)):
+                key = tuple(sorted(f))
+                if len(f) == 3 or key in out or not tri <= set(f):
+                    continue
+                k = len(f)
+                fans = fan_from(np.repeat(np.asarray(f, dtype=np.int64)[None, :], k, axis=0), np.arange(k))
+                free = [j for j in range(k) if not any(set(t) == tri for t in fans[j].tolist())]
+                if not free:
+                    continue
+                sides = [s for s in cell_faces.cells_with(f) if s == int(c) or key in cell_faces.face_keys(s)]
+                q = fan_quality(f, points, cell_centre[sides])
+                out[key] = f[max(free, key=lambda j: (q[j], -f[j]))]
+    return out
+
+
 class CellFaces:
     """A volume mesh's cells as face lists (vertex ids), and the cells around a vertex, built only when some cell
     needs its faces' apexes chosen again (:func:`better_apexes`)."""

@@ -150,3 +150,45 @@ def test_a_few_cells_no_repair_untangles_are_kept_with_a_note(tmp_path, monkeypa
     assert again.notes == first.notes == fresh.notes
     with pytest.raises(MeshError, match=r"1 inverted cell\(s\)"):
         decompose(VolumeMesh.from_meshio(_box_and_a_folded_hex(9)))  # 1 of 730
+
+
+def _hanging_point_pair():
+    """Two stacked unit cubes as polyhedra whose shared top/bottom face and front faces meet along the edge
+    (0,0,1)-(1,0,1) split by a hanging point m, snapped off the line (as snappyHexMesh leaves them): the usual fans
+    of the faces that share the two edges p001-m-p101 all contain the triangle (p001, m, p101)."""
+    import pyvista as pv
+
+    names = ["p001", "m", "p101", "p000", "p100", "p110", "p010", "p011", "p111", "p002", "p102", "p112", "p012"]
+    at = {"p001": (0, 0, 1), "m": (0.5, -0.02, 1.02), "p101": (1, 0, 1), "p000": (0, 0, 0), "p100": (1, 0, 0),
+          "p110": (1, 1, 0), "p010": (0, 1, 0), "p011": (0, 1, 1), "p111": (1, 1, 1), "p002": (0, 0, 2),
+          "p102": (1, 0, 2), "p112": (1, 1, 2), "p012": (0, 1, 2)}
+    i = {n: k for k, n in enumerate(names)}
+
+    def faces(*fs):
+        return [[i[n] for n in f.split()] for f in fs]
+
+    lower = faces("p000 p010 p110 p100", "p000 p100 p101 m p001", "p001 m p101 p111 p011", "p010 p011 p111 p110",
+                  "p000 p001 p011 p010", "p100 p110 p111 p101")
+    upper = faces("p001 p011 p111 p101 m", "p001 m p101 p102 p002", "p002 p102 p112 p012", "p011 p012 p112 p111",
+                  "p001 p002 p012 p011", "p101 p111 p112 p102")
+    cells = []
+    for fs in (lower, upper):
+        flat = [len(fs)] + [v for f in fs for v in [len(f)] + f]
+        cells += [len(flat)] + flat
+    grid = pv.UnstructuredGrid(np.array(cells), np.array([42, 42]), np.array([at[n] for n in names], float))
+    grid.point_data["U"] = np.tile([0.0, 0.0, 1.0], (len(names), 1))
+    return grid
+
+
+def test_faces_that_share_two_edges_are_fanned_without_their_common_triangle(tmp_path):
+    path = tmp_path / "hang.vtu"
+    _hanging_point_pair().save(path)
+    flow = FlowField.from_file(path, cache=False)
+    tm = flow.mesh
+    vol = _tet_volumes(tm)
+    assert vol.min() > 0.0
+    a, b, c = (tm.points[tm.btri[:, i]] for i in range(3))
+    assert vol.sum() == pytest.approx(-np.einsum("ij,ij->", np.cross(b - a, c - a), a) / 6.0, rel=1e-12)
+    # no triangle of the two cells' fans is (p001, m, p101) = points (0, 1, 2)
+    tris = {tuple(sorted(int(v) for v in t if v < 13)) for t in tm.tets}
+    assert (0, 1, 2) not in tris
