@@ -394,6 +394,31 @@ def binned_profile(p: Profile, names, factor: float = 1.0):
     return edges, out
 
 
+#: walls drawn each as its own line in deposition_profile.png; past it, the walls with the most stuck mass get a
+#: line each and the rest one line together (OpenFOAM's motorBike tutorial has 68 wall patches)
+MAX_WALL_LINES = 8
+
+
+def grouped_for_plot(these: list[Profile]) -> list[Profile]:
+    """The profiles of one kind as drawn: all of them, or, past MAX_WALL_LINES, the MAX_WALL_LINES - 1 with the
+    most stuck mass and one profile of the rest's rows together ("N other walls"; its bins are area-weighted over
+    them, as a wall's over its faces)."""
+    if len(these) <= MAX_WALL_LINES:
+        return these
+    mass = [float(np.sum(q.columns.get("stuck_mass", q.columns.get("stuck", np.zeros(1))))) for q in these]
+    ranked = [these[i] for i in np.argsort(mass, kind="stable")[::-1]]
+    keep, rest = ranked[: MAX_WALL_LINES - 1], ranked[MAX_WALL_LINES - 1:]
+    names = set.intersection(*(set(q.columns) for q in rest))
+    x = np.concatenate([q.coordinate() for q in rest])
+    o = np.argsort(x, kind="stable")
+    angle = np.concatenate([q.angle for q in rest])[o] if rest[0].kind == "angle" else None
+    merged = Profile(patch=f"{len(rest)} other walls", chain=0, kind=rest[0].kind,
+                     s=np.concatenate([q.s for q in rest])[o], angle=angle,
+                     columns={k: np.concatenate([q.columns[k] for q in rest])[o] for k in names},
+                     length=max(q.length for q in rest))
+    return keep + [merged]
+
+
 def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=None) -> list[Profile]:
     """Deposit per area along each wall line (solid) and impacts per area (dashed, right axis); PNG at
     ``path`` and the data as ``deposition_profile.csv`` beside it (or at ``csv_path``).
@@ -417,7 +442,8 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
              if any(p.kind == k for p in profiles)]
     # margins [in]: tick labels and titles left and right, the title on top, x label and legend under each (two
     # columns: a colour per wall, then up to three line styles; ~0.2 in per row of the legend at 8 pt)
-    legend_rows = max(-(-(sum(p.kind == k for p in profiles) + 3) // 2) for k in kinds)
+    drawn = {k: grouped_for_plot([q for q in profiles if q.kind == k]) for k in kinds}
+    legend_rows = max(-(-(len(drawn[k]) + 3) // 2) for k in kinds)
     under = 0.56 + 0.2 * legend_rows
     fig, axes = new_figure(8.5, (3.3 + under) * len(kinds), left=0.85, right=0.95, top=0.4, bottom=under,
                            rows=len(kinds), gap=under + 0.15)
@@ -428,7 +454,7 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
         twin.set_zorder(ax.get_zorder() - 1)  # the impacts behind the deposit
         ax.patch.set_visible(False)
         handles = []
-        these = [q for q in profiles if q.kind == kind]
+        these = drawn[kind]
         left = decade_scale(np.concatenate([q.columns.get(field, np.zeros(1)) for q in these]))
         right = decade_scale(np.concatenate([q.columns.get(second, np.zeros(1)) for q in these]))
         binned_walls = []  # (bins, stuck per bin) of each binned wall
