@@ -281,7 +281,8 @@ class PreparedVolume:
 
 
 #: tangled cells that no repair untangles are kept (with a note) while they are at most this share of the mesh's
-#: cells (the snapped motorBike tutorial: 8 of 353 525); more, and the mesh is refused as inverted
+#: cells (the snapped motorBike tutorial: 30 of 353 525 once its shared fan triangles are fanned away); more,
+#: and the mesh is refused as inverted
 TANGLED_SHARE = 1e-3
 
 

@@ -135,7 +135,7 @@ def _box_and_a_folded_hex(n):
 
 
 def test_a_few_cells_no_repair_untangles_are_kept_with_a_note(tmp_path, monkeypatch):
-    # 1 tangled cell of 1 001 (the share allowed is 1e-3 of the cells: OpenFOAM's snapped motorBike has 8 of
+    # 1 tangled cell of 1 001 (the share allowed is 1e-3 of the cells: OpenFOAM's snapped motorBike has 30 of
     # 353 525); with fewer cells it is refused, as the single folded hexahedron above
     m = _box_and_a_folded_hex(10)
     path = tmp_path / "m.vtu"
