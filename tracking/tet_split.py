@@ -135,13 +135,21 @@ def better_apexes(cell_faces: CellFaces, points, cell_centre, cells) -> dict:
         key = tuple(sorted(f))
         if key in out:
             continue
-        sides = [s for s in cell_faces.cells_with(f) if s == c or key in cell_faces.face_keys(s)]
-        q = fan_quality(f, points, cell_centre[sides])
-        order = np.argsort(f, kind="stable")  # ties: the smallest vertex id
-        j = int(order[np.argmax(q[order])])
-        if q[j] > 0.0:
+        q, j = _best_apex(cell_faces, f, c, points, cell_centre, range(len(f)))
+        if q > 0.0:
             out[key] = f[j]
     return out
+
+
+def _best_apex(cell_faces: CellFaces, f, c: int, points, cell_centre, allowed) -> tuple[float, int]:
+    """(its smallest tet, position in f) of the apex among the positions ``allowed`` whose fan's smallest tet
+    (:func:`fan_quality`) is largest over the face's cells (c and the other cell with this face); ties: the
+    smallest vertex id, so that either cell of the face makes the same choice."""
+    key = tuple(sorted(f))
+    sides = [s for s in cell_faces.cells_with(f) if s == c or key in cell_faces.face_keys(s)]
+    q = fan_quality(f, points, cell_centre[sides])
+    j = max(allowed, key=lambda j: (q[j], -f[j]))
+    return float(q[j]), int(j)
 
 
 def duplicate_fan_triangles(tets, tet_cell, in_polyhedron) -> np.ndarray:
@@ -174,11 +182,8 @@ def apexes_without(cell_faces: CellFaces, points, cell_centre, triangles) -> dic
                 k = len(f)
                 fans = fan_from(np.repeat(np.asarray(f, dtype=np.int64)[None, :], k, axis=0), np.arange(k))
                 free = [j for j in range(k) if not any(set(t) == tri for t in fans[j].tolist())]
-                if not free:
-                    continue
-                sides = [s for s in cell_faces.cells_with(f) if s == int(c) or key in cell_faces.face_keys(s)]
-                q = fan_quality(f, points, cell_centre[sides])
-                out[key] = f[max(free, key=lambda j: (q[j], -f[j]))]
+                if free:
+                    out[key] = f[_best_apex(cell_faces, f, int(c), points, cell_centre, free)[1]]
     return out
 
 
