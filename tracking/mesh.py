@@ -142,9 +142,7 @@ class VolumeMesh:
                     kind = "hexahedron"
                 blocks.append((kind, np.ascontiguousarray(rows), ids))
             elif t == 42:
-                for i in ids:
-                    cell = grid.get_cell(int(i))
-                    polys.append((int(i), [list(map(int, f.point_ids)) for f in cell.faces]))
+                polys += _polyhedra(grid, ids)
             elif t in VTK_SURFACE:
                 for i in ids:
                     k = VTK_SURFACE[t] or (off[i + 1] - off[i])
@@ -155,6 +153,22 @@ class VolumeMesh:
         if surf_cells:
             surfaces.append((surf_cells, np.full(len(surf_cells), -1, dtype=np.int64)))
         return cls(points, blocks, polys, pdata, cdata, surfaces, {}, source)
+
+
+def _polyhedra(grid, ids) -> list:
+    """[(cell id, its faces as vertex-id lists)] of the polyhedra ``ids`` of a pyvista grid: from the grid's face
+    arrays where VTK has them (9.4 on; 1 s for the motorBike tutorial's 37 864 polyhedra), else cell by cell
+    through pyvista's cell objects (30 s for those)."""
+    try:
+        fc = np.asarray(grid.polyhedron_face_connectivity).tolist()
+        fo = np.asarray(grid.polyhedron_face_offsets).tolist()
+        lc = np.asarray(grid.polyhedron_face_location_connectivity).tolist()
+        lo = np.asarray(grid.polyhedron_face_location_offsets).tolist()
+    except (AttributeError, TypeError):
+        fc = None
+    if fc is None or len(lo) != grid.n_cells + 1:
+        return [(int(i), [list(map(int, f.point_ids)) for f in grid.get_cell(int(i)).faces]) for i in ids]
+    return [(i, [fc[fo[f]:fo[f + 1]] for f in lc[lo[i]:lo[i + 1]]]) for i in ids.tolist()]
 
 
 def read_volume(path, patch_array=None):

@@ -1,11 +1,16 @@
+from pathlib import Path
+from types import SimpleNamespace
+
 import meshio
 import numpy as np
 import pytest
 import pyvista as pv
 
 from tracking import FlowField, FlowFieldError, MeshError, PatchError, Tracker, meshgen
-from tracking.mesh import VolumeMesh, decompose
+from tracking.mesh import VolumeMesh, _polyhedra, decompose
 from tracking.tet_split import fan as _fan
+
+CYCLONE = Path(__file__).resolve().parents[1] / "data" / "openfoam_cyclone"
 
 
 def test_mixed_box_decomposition_is_conforming_and_exact(unit_box):
@@ -188,3 +193,19 @@ def test_fan_avoids_slivers_the_same_way_from_both_sides():
     assert areas(tris).min() / areas(tris).sum() > 0.1
     back = _fan(face[:, ::-1].copy(), pts)[0]
     assert sorted(map(sorted, tris.tolist())) == sorted(map(sorted, back.tolist()))
+
+
+@pytest.mark.skipif(not (CYCLONE / "case.foam").exists(), reason="openfoam_cyclone data missing")
+def test_polyhedra_read_from_the_grids_face_arrays_match_pyvistas_cells():
+    """The polyhedra of a snappyHexMesh mesh (OpenFOAM's cyclone tutorial, 789 of them) read from VTK's face
+    arrays in one pass give the faces that pyvista's cell objects give one by one (30x slower), in the same order."""
+    reader = pv.POpenFOAMReader(str(CYCLONE / "case.foam"))
+    reader.disable_all_patch_arrays()
+    reader.enable_patch_array("internalMesh")
+    grid = reader.read()["internalMesh"]
+    ids = np.flatnonzero(np.asarray(grid.celltypes) == 42)
+    assert len(ids) > 100
+    by_cell = [(int(i), [list(map(int, f.point_ids)) for f in grid.get_cell(int(i)).faces]) for i in ids]
+    assert _polyhedra(grid, ids) == by_cell
+    # a VTK without those arrays (before 9.4): cell by cell
+    assert _polyhedra(SimpleNamespace(get_cell=grid.get_cell, n_cells=grid.n_cells), ids[:20]) == by_cell[:20]
