@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import FlowFieldError, MeshError
-from .tet_split import CellFaces, apexes_without, better_apexes, duplicate_fan_triangles, fan, kernel_points
+from .tet_split import CellFaces, CellSplit, apexes_without, better_apexes, duplicate_fan_triangles, kernel_points
 
 # Faces of the linear VTK cells, ordered with outward normals (right-hand rule).
 FACE_TEMPLATES = {
@@ -344,17 +344,19 @@ def decompose(vm: VolumeMesh) -> TetMesh:
     # a polyhedron whose two faces share two consecutive edges (a hanging point of snappyHexMesh between them)
     # can get the same fan triangle from both: those faces are fanned again without it. A warped cell (snapped
     # layers) can get tets of both signs: then its faces are fanned again from apexes positive on both sides, and
-    # a cell still tangled gets its point moved inside its faces (tracking/tet_split.py). The mesh is split again
-    # after each repair (its cost again, on such meshes only).
+    # a cell still tangled gets its point moved inside its faces (tracking/tet_split.py). The mesh is split once;
+    # a repair rewrites the tets of the faces it fans again, and the checks are made again after each.
     poly_cells = np.zeros(ncell, dtype=bool)
     for cid, _ in vm.polyhedra:
         poly_cells[cid] = True
-    apex, done, faces_of = {}, set(), None
+    split = CellSplit(vm, FACE_TEMPLATES, pts0, centre_point)
+    tets, tet_cell = split.tets, split.tet_cell  # (rewritten in place by the repairs)
+    poly_tet = poly_cells[tet_cell] if len(vm.polyhedra) else None
+    apex, done, faces_of = split.apex, set(), None  # (the apexes the repairs chose, {sorted face: vertex})
     while True:
-        tets, tet_cell, tet_gf, face_layout, poly_faces = _split_cells(vm, pts0, points, centre_point, apex or None)
-        tet_is_cell = is_tetcell[tet_cell]
         a, b, c, d = (points[tets[:, i]] for i in range(4))
         vol6 = np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a)
+        del a, b, c, d
         cell_volume = np.bincount(tet_cell, weights=vol6, minlength=ncell) / 6.0
         scale = np.abs(cell_volume)[tet_cell] * 6.0
         degenerate = np.abs(vol6) <= 1e-10 * np.maximum(scale, 1e-300)
@@ -363,20 +365,20 @@ def decompose(vm: VolumeMesh) -> TetMesh:
         ntet = np.bincount(tet_cell, minlength=ncell)
         mixed = (nneg > 0) & (nneg < ntet)
         bad = np.union1d(np.unique(tet_cell[degenerate]), np.flatnonzero(mixed))
-        twice = duplicate_fan_triangles(tets, tet_cell, poly_cells[tet_cell]) if len(vm.polyhedra) else ()
+        twice = duplicate_fan_triangles(tets, tet_cell, poly_tet) if poly_tet is not None else ()
         if len(twice) and len(done) < 6:  # (a repair of another kind can make new ones: checked after each split)
             done.add(f"shared{len(done)}")
             faces_of = faces_of or CellFaces(vm, FACE_TEMPLATES)
             fixed = apexes_without(faces_of, points, cell_centre, twice[:, 1:])
             if fixed and any(apex.get(k) != v for k, v in fixed.items()):
-                apex.update(fixed)
+                split.set_apexes(fixed)
                 continue
         if len(bad) and "apex" not in done:
             done.add("apex")
             faces_of = faces_of or CellFaces(vm, FACE_TEMPLATES)
             better = {k: v for k, v in better_apexes(faces_of, points, cell_centre, bad).items() if k not in apex}
             if better:
-                apex.update(better)
+                split.set_apexes(better)
                 continue
         if len(bad) and "point" not in done:
             done.add("point")
@@ -392,9 +394,24 @@ def decompose(vm: VolumeMesh) -> TetMesh:
             faces_of = faces_of or CellFaces(vm, FACE_TEMPLATES)
             fixed = apexes_without(faces_of, points, cell_centre, np.unique(tri[order[np.flatnonzero(triple)]], axis=0))
             if fixed and any(apex.get(k) != v for k, v in fixed.items()):
-                apex.update(fixed)
+                split.set_apexes(fixed)
                 continue
         break
+    del tri
+    # renumber the tets along a Morton (Z-order) curve of their centres: a walk then touches memory that
+    # neighbouring steps and neighbouring particles share (once, on the final split; the face matching's sorted
+    # rows follow the tets to their new numbers)
+    perm = _morton_order(points[tets].mean(axis=1))
+    tets = np.ascontiguousarray(tets[perm])
+    tet_cell, tet_gf = tet_cell[perm], split.tet_gf[perm]
+    neg, degenerate = neg[perm], degenerate[perm]
+    cell_volume = np.bincount(tet_cell, weights=vol6[perm], minlength=ncell) / 6.0  # (summed in the tets' order)
+    face_layout, poly_faces = split.face_layout, split.poly_faces
+    del split
+    tet_is_cell = is_tetcell[tet_cell]
+    new_number = np.empty_like(perm)
+    new_number[perm] = np.arange(len(perm))
+    order = 4 * new_number[order // 4] + order % 4
     # ---- orientation, degenerate and inverted cells
     if degenerate.any():
         bad = np.unique(tet_cell[degenerate])
@@ -487,77 +504,24 @@ def _tet_faces(tets, n_points):
     return tri, order, np.all(st[1:] == st[:-1], axis=1)
 
 
-def _split_cells(vm, pts0, points, centre_point, apex):
-    """The tets of every cell (each face fanned by :func:`tracking.tet_split.fan`, apexes in ``apex`` overriding), in
-    Morton order: (tets, tet_cell, tet_gf, face_layout, poly_faces)."""
-    tet_list, cell_list, gf_list = [], [], []
-    gf_next = 0
-    face_layout = []  # (first global face id, kind, conn) of each block: a face id back to its polygon
-    poly_faces = {}  # global face id of a polyhedron face -> its vertex list (cyclic, as in the file)
-    for kind, conn, ids in vm.blocks:
-        if len(conn) == 0:
-            continue
-        face_layout.append((gf_next, kind, conn))
-        if kind == "tetra":
-            tet_list.append(conn.copy())
-            cell_list.append(ids)
-            gf_list.append(gf_next + 4 * np.arange(len(conn)))  # + opposite-vertex index later
-            gf_next += 4 * len(conn)
-            continue
-        ctr = centre_point[ids]
-        for fi, tmpl in enumerate(FACE_TEMPLATES[kind]):
-            tris = fan(conn[:, list(tmpl)], pts0, apex=apex)  # (nc, k-2, 3)
-            nc, ntri = tris.shape[:2]
-            t = np.empty((nc, ntri, 4), dtype=np.int64)
-            t[:, :, 0] = tris[:, :, 0]
-            t[:, :, 1] = tris[:, :, 2]
-            t[:, :, 2] = tris[:, :, 1]
-            t[:, :, 3] = ctr[:, None]
-            tet_list.append(t.reshape(-1, 4))
-            cell_list.append(np.repeat(ids, ntri))
-            gf_list.append(np.repeat(gf_next + fi + len(FACE_TEMPLATES[kind]) * np.arange(nc), ntri))
-        gf_next += len(FACE_TEMPLATES[kind]) * len(conn)
-    face_layout.append((gf_next, "polyhedron", None))
-    if vm.polyhedra:  # all polyhedron faces at once, fanned in groups of equal size, tets in face order
-        pf = [(cid, f) for cid, faces in vm.polyhedra for f in faces]
-        for j, (_, f) in enumerate(pf):
-            poly_faces[gf_next + j] = f
-        pf_cell = np.array([c for c, _ in pf], dtype=np.int64)
-        pf_len = np.array([len(f) for _, f in pf], dtype=np.int64)
-        tri_start = np.zeros(len(pf) + 1, dtype=np.int64)
-        np.cumsum(pf_len - 2, out=tri_start[1:])
-        t = np.empty((tri_start[-1], 4), dtype=np.int64)
-        for k in np.unique(pf_len):
-            sel = np.flatnonzero(pf_len == k)
-            tris = fan(np.array([pf[j][1] for j in sel], dtype=np.int64).reshape(len(sel), k), pts0,
-                       apex=apex)
-            rows = tri_start[sel][:, None] + np.arange(k - 2)
-            t[rows, 0] = tris[:, :, 0]
-            t[rows, 1] = tris[:, :, 2]
-            t[rows, 2] = tris[:, :, 1]
-            t[rows, 3] = centre_point[pf_cell[sel]][:, None]
-        tet_list.append(t)
-        cell_list.append(np.repeat(pf_cell, pf_len - 2))
-        gf_list.append(np.repeat(gf_next + np.arange(len(pf)), pf_len - 2))
-        gf_next += len(pf)
-    tets = np.concatenate(tet_list)
-    # renumber the tets along a Morton (Z-order) curve of their centres: a walk then touches memory
-    # that neighbouring steps and neighbouring particles share
-    order = _morton_order(points[tets].mean(axis=1))
-    tets = np.ascontiguousarray(tets[order])
-    tet_cell = np.concatenate(cell_list)[order]
-    tet_gf = np.concatenate(gf_list)[order]
-    return tets, tet_cell, tet_gf, face_layout, poly_faces
-
-
 def _morton_order(c):
+    """Order of the points c (n, 3) along a Morton curve: each coordinate quantised to 20 bits over the points' box,
+    the bits interleaved (bit i of axis a at bit 3 i + a of the code), codes sorted (stable)."""
     lo, hi = c.min(axis=0), c.max(axis=0)
     q = ((c - lo) / np.maximum(hi - lo, 1e-300) * (2**20 - 1)).astype(np.uint64)
-    code = np.zeros(len(c), dtype=np.uint64)
-    for bit in range(20):
-        for ax in range(3):
-            code |= ((q[:, ax] >> np.uint64(bit)) & np.uint64(1)) << np.uint64(3 * bit + ax)
+    code = _spread_bits(q[:, 0])
+    code |= _spread_bits(q[:, 1]) << np.uint64(1)
+    code |= _spread_bits(q[:, 2]) << np.uint64(2)
     return np.argsort(code, kind="stable")
+
+
+def _spread_bits(v):
+    """Bit i of v (uint64 < 2**21) moved to bit 3 i: five shift-and-mask passes instead of one per bit."""
+    v = v & np.uint64(0x1FFFFF)
+    for shift, mask in ((32, 0x1F00000000FFFF), (16, 0x1F0000FF0000FF), (8, 0x100F00F00F00F00F),
+                        (4, 0x10C30C30C30C30C3), (2, 0x1249249249249249)):
+        v = (v | (v << np.uint64(shift))) & np.uint64(mask)
+    return v
 
 
 def _face_polygons(ufaces, face_layout, poly_faces, btri, face_tri_start, face_tris, points, normal):

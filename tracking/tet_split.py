@@ -104,17 +104,6 @@ def smallest_tet(faces, tris, points, centres) -> np.ndarray:
     return np.where(pyramid != 0.0, q, -np.inf)
 
 
-def fan_quality(face, points, centres) -> np.ndarray:
-    """For each apex position j of the polygon ``face`` (k vertex ids, either orientation): :func:`smallest_tet`
-    of its fan from vertex j, the least over the points ``centres`` (the face's one or two cell centres)."""
-    face = np.asarray(face, dtype=np.int64)
-    k = len(face)
-    rows = np.repeat(face[None, :], k, axis=0)
-    tris = fan_from(rows, np.arange(k))
-    return np.min([smallest_tet(rows, tris, points, np.repeat(c[None, :], k, axis=0))
-                   for c in np.atleast_2d(centres)], axis=0)
-
-
 def better_apexes(cell_faces: CellFaces, points, cell_centre, cells) -> dict:
     """Apexes for the faces of ``cells`` (cells whose tets have volumes of both signs, or a near-zero one) whose
     fan from the usual apex has a tet that is not positive: {sorted vertex tuple: apex vertex}, the apex of the
@@ -130,26 +119,51 @@ def better_apexes(cell_faces: CellFaces, points, cell_centre, cells) -> dict:
         faces = np.array([f for _, f in items], dtype=np.int64)
         q = smallest_tet(faces, fan(faces, points), points, cell_centre[[c for c, _ in items]])
         flagged += [items[i] for i in np.flatnonzero(~(q > 0.0))]
-    out = {}
+    items, seen = [], set()
     for c, f in flagged:
         key = tuple(sorted(f))
-        if key in out:
-            continue
-        q, j = _best_apex(cell_faces, f, c, points, cell_centre, range(len(f)))
-        if q > 0.0:
-            out[key] = f[j]
+        if key not in seen:
+            seen.add(key)
+            items.append((f, c, None))
+    return {tuple(sorted(f)): f[j] for (f, _, _), (q, j) in zip(items, _best_apexes(cell_faces, items, points,
+                                                                                    cell_centre), strict=True)
+            if q > 0.0}
+
+
+def _best_apexes(cell_faces: CellFaces, items, points, cell_centre) -> list:
+    """For each (face f, cell c, allowed apex positions or None for all) of ``items``: (its smallest tet, position in
+    f) of the allowed apex whose fan's smallest tet (:func:`smallest_tet`) is largest over the face's cells (c and
+    the other cell with this face); ties: the smallest vertex id, so that either cell of the face makes the same
+    choice.  The fans of all faces of one size are weighed in one pass (one face at a time was 30 s on the
+    motorBike tutorial's 36 000 faces)."""
+    sides = []
+    for f, c, _ in items:
+        key = tuple(sorted(f))
+        sides.append([s for s in cell_faces.cells_with(f) if s == c or key in cell_faces.face_keys(s)])
+    out = [None] * len(items)
+    by_size = {}
+    for i, (f, _, _) in enumerate(items):
+        by_size.setdefault(len(f), []).append(i)
+    for k, idx in by_size.items():
+        faces = np.array([items[i][0] for i in idx], dtype=np.int64).reshape(len(idx), k)
+        allowed = np.ones((len(idx), k), dtype=bool)
+        for r, i in enumerate(idx):
+            if items[i][2] is not None:
+                allowed[r] = False
+                allowed[r, list(items[i][2])] = True
+        pair_row = np.array([r for r, i in enumerate(idx) for _ in sides[i]], dtype=np.int64)
+        pair_cell = np.array([s for i in idx for s in sides[i]], dtype=np.int64)
+        rows = np.repeat(faces[pair_row], k, axis=0)  # each face once per apex position, per side
+        q_pair = smallest_tet(rows, fan_from(rows, np.tile(np.arange(k), len(pair_row))), points,
+                              np.repeat(cell_centre[pair_cell], k, axis=0)).reshape(len(pair_row), k)
+        q = np.full((len(idx), k), np.inf)
+        np.minimum.at(q, pair_row, q_pair)
+        best = np.where(allowed, q, -np.inf).max(axis=1)
+        tied = allowed & (q == best[:, None])
+        j = np.argmin(np.where(tied, faces, np.iinfo(np.int64).max), axis=1)
+        for r, i in enumerate(idx):
+            out[i] = (float(q[r, j[r]]), int(j[r]))
     return out
-
-
-def _best_apex(cell_faces: CellFaces, f, c: int, points, cell_centre, allowed) -> tuple[float, int]:
-    """(its smallest tet, position in f) of the apex among the positions ``allowed`` whose fan's smallest tet
-    (:func:`fan_quality`) is largest over the face's cells (c and the other cell with this face); ties: the
-    smallest vertex id, so that either cell of the face makes the same choice."""
-    key = tuple(sorted(f))
-    sides = [s for s in cell_faces.cells_with(f) if s == c or key in cell_faces.face_keys(s)]
-    q = fan_quality(f, points, cell_centre[sides])
-    j = max(allowed, key=lambda j: (q[j], -f[j]))
-    return float(q[j]), int(j)
 
 
 def duplicate_fan_triangles(tets, tet_cell, in_polyhedron) -> np.ndarray:
@@ -171,20 +185,22 @@ def apexes_without(cell_faces: CellFaces, points, cell_centre, triangles) -> dic
     each cell that has the triangle's three vertices, of the apexes whose fan does not contain the triangle, the
     one whose smallest tet is largest over the face's two cells (ties: the smallest vertex id). {sorted vertex
     tuple: apex vertex}."""
-    out = {}
+    items, seen = [], set()
     for tri in np.asarray(triangles).tolist():
         tri = set(tri)
         for c in cell_faces.cells_with(sorted(tri)):
             for f in cell_faces.faces(int(c)):
                 key = tuple(sorted(f))
-                if len(f) == 3 or key in out or not tri <= set(f):
+                if len(f) == 3 or key in seen or not tri <= set(f):
                     continue
                 k = len(f)
                 fans = fan_from(np.repeat(np.asarray(f, dtype=np.int64)[None, :], k, axis=0), np.arange(k))
                 free = [j for j in range(k) if not any(set(t) == tri for t in fans[j].tolist())]
                 if free:
-                    out[key] = f[_best_apex(cell_faces, f, int(c), points, cell_centre, free)[1]]
-    return out
+                    seen.add(key)
+                    items.append((f, int(c), free))
+    return {tuple(sorted(f)): f[j] for (f, _, _), (_, j) in zip(items, _best_apexes(cell_faces, items, points,
+                                                                                    cell_centre), strict=True)}
 
 
 class CellFaces:
@@ -236,7 +252,7 @@ def kernel_points(tets, tet_cell, points, cells, centre_point, orientation) -> n
     tets (tri, point) then all have the orientation ``orientation[c]``, +1 or -1) that lies farthest from the
     nearest, by a linear programme (the Chebyshev centre of the triangles' half-spaces); it is moved there in
     ``points`` when that distance is positive.  Returns the cells whose point moved.  The tets' last column is
-    the cell point (as :func:`tracking.mesh._split_cells` builds them)."""
+    the cell point (as :class:`CellSplit` builds them)."""
     from scipy.optimize import linprog  # only meshes with such cells pay for the import
 
     moved = []
@@ -247,6 +263,9 @@ def kernel_points(tets, tet_cell, points, cells, centre_point, orientation) -> n
         c = int(tet_cell[group[0]])
         if centre_point[c] < 0 or np.any(tets[group, 3] != centre_point[c]):
             continue  # a tet cell, or tets not built around the cell point
+        # the constraints in the order of their triangles' vertex ids, not of the tets' numbering: the point found
+        # then depends only on the cell (HiGHS may end at another point of a tied optimum for another row order)
+        group = group[np.lexsort(np.sort(tets[group, :3], axis=1).T[::-1])]
         a, b, d = (points[tets[group, i]] for i in range(3))
         n = orientation[c] * np.cross(b - a, d - a)  # points to the side where the tet is positive
         norm = np.linalg.norm(n, axis=1)
@@ -259,3 +278,90 @@ def kernel_points(tets, tet_cell, points, cells, centre_point, orientation) -> n
             points[centre_point[c]] = res.x[:3]
             moved.append(c)
     return np.array(moved, dtype=np.int64)
+
+
+class CellSplit:
+    """The tets of every cell of a volume mesh, fanned once (:func:`fan`) and rewritten face by face when a repair
+    names new apexes (:meth:`set_apexes`): the layout (which rows of ``tets`` each face owns) never changes, so a
+    repair costs its faces, not another split of the whole mesh.  Rows: the tetra blocks' cells as they are, then
+    block by block each face template's fans, then the polyhedra's faces in file order; a face's tets are
+    (tri[0], tri[2], tri[1], cell point).  ``tets``, ``tet_cell``, ``tet_gf`` (the global face id of each tet's
+    face), ``face_layout`` ((first global face id, kind, conn) per block) and ``poly_faces`` ({global face id of a
+    polyhedron face: its vertex list})."""
+
+    def __init__(self, vm, templates, pts0, centre_point):
+        tet_list, cell_list, gf_list = [], [], []
+        self.groups = []  # (faces (n, k), their rows in tets (n, k-2), the cells' points (n,))
+        gf_next, rows_next = 0, 0
+        self.face_layout, self.poly_faces, self.apex = [], {}, {}
+        for kind, conn, ids in vm.blocks:
+            if len(conn) == 0:
+                continue
+            self.face_layout.append((gf_next, kind, conn))
+            if kind == "tetra":
+                tet_list.append(conn.copy())
+                cell_list.append(ids)
+                gf_list.append(gf_next + 4 * np.arange(len(conn)))  # + opposite-vertex index later
+                gf_next += 4 * len(conn)
+                rows_next += len(conn)
+                continue
+            ntmpl = len(templates[kind])
+            for fi, tmpl in enumerate(templates[kind]):
+                faces = conn[:, list(tmpl)]
+                nc, k = faces.shape
+                rows = rows_next + np.arange(nc * (k - 2)).reshape(nc, k - 2)
+                self.groups.append((faces, rows, centre_point[ids]))
+                tet_list.append(self._tets(fan(faces, pts0), centre_point[ids]).reshape(-1, 4))
+                cell_list.append(np.repeat(ids, k - 2))
+                gf_list.append(np.repeat(gf_next + fi + ntmpl * np.arange(nc), k - 2))
+                rows_next += nc * (k - 2)
+            gf_next += ntmpl * len(conn)
+        self.face_layout.append((gf_next, "polyhedron", None))
+        if vm.polyhedra:  # all polyhedron faces at once, fanned in groups of equal size, tets in face order
+            pf = [f for _, faces in vm.polyhedra for f in faces]
+            self.poly_faces = dict(enumerate(pf, start=gf_next))
+            pf_cell = np.repeat(np.array([c for c, _ in vm.polyhedra], dtype=np.int64),
+                                [len(faces) for _, faces in vm.polyhedra])
+            pf_len = np.fromiter(map(len, pf), dtype=np.int64, count=len(pf))
+            tri_start = np.zeros(len(pf) + 1, dtype=np.int64)
+            np.cumsum(pf_len - 2, out=tri_start[1:])
+            t = np.empty((tri_start[-1], 4), dtype=np.int64)
+            for k in np.unique(pf_len):
+                sel = np.flatnonzero(pf_len == k)
+                faces = np.array([pf[j] for j in sel], dtype=np.int64).reshape(len(sel), k)
+                rows = tri_start[sel][:, None] + np.arange(k - 2)
+                cpt = centre_point[pf_cell[sel]]
+                self.groups.append((faces, rows_next + rows, cpt))
+                t[rows] = self._tets(fan(faces, pts0), cpt)
+            tet_list.append(t)
+            cell_list.append(np.repeat(pf_cell, pf_len - 2))
+            gf_list.append(np.repeat(gf_next + np.arange(len(pf)), pf_len - 2))
+        self.tets = np.concatenate(tet_list)
+        self.tet_cell = np.concatenate(cell_list)
+        self.tet_gf = np.concatenate(gf_list)
+
+    @staticmethod
+    def _tets(tris, cell_point):
+        t = np.empty(tris.shape[:2] + (4,), dtype=np.int64)
+        t[:, :, 0] = tris[:, :, 0]
+        t[:, :, 1] = tris[:, :, 2]
+        t[:, :, 2] = tris[:, :, 1]
+        t[:, :, 3] = cell_point[:, None]
+        return t
+
+    def set_apexes(self, apex: dict) -> None:
+        """Fan the faces ``apex`` names ({sorted vertex tuple: apex vertex}) from those apexes, in both cells; the
+        choices are kept in ``self.apex``."""
+        self.apex.update(apex)
+        for faces, rows, cpt in self.groups:
+            k = faces.shape[1]
+            named = {key for key in apex if len(key) == k}
+            if not named or k == 3:  # (a triangle is its own fan, whichever vertex it starts from: as in fan)
+                continue
+            firsts = np.array(sorted({key[0] for key in named}), dtype=faces.dtype)
+            sel = [i for i in np.flatnonzero(np.isin(faces.min(axis=1), firsts)).tolist()  # a few rows
+                   if tuple(sorted(faces[i].tolist())) in named]
+            if not sel:
+                continue
+            rot = np.array([int(np.flatnonzero(faces[i] == apex[tuple(sorted(faces[i].tolist()))])[0]) for i in sel])
+            self.tets[rows[sel]] = self._tets(fan_from(faces[sel], rot), cpt[sel])

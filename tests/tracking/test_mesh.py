@@ -209,3 +209,19 @@ def test_polyhedra_read_from_the_grids_face_arrays_match_pyvistas_cells():
     assert _polyhedra(grid, ids) == by_cell
     # a VTK without those arrays (before 9.4): cell by cell
     assert _polyhedra(SimpleNamespace(get_cell=grid.get_cell, n_cells=grid.n_cells), ids[:20]) == by_cell[:20]
+
+
+def test_morton_codes_interleave_the_coordinates_bits():
+    """mesh._spread_bits (five shift-and-mask passes) puts bit i of a 20-bit coordinate at bit 3 i, as moving the
+    bits one by one does; the Morton order of points on a 4 x 4 x 4 lattice visits each 2 x 2 x 2 octant whole."""
+    from tracking.mesh import _morton_order, _spread_bits
+
+    q = np.random.default_rng(2).integers(0, 2**20, 10_000).astype(np.uint64)
+    one_by_one = np.zeros(len(q), dtype=np.uint64)
+    for bit in range(20):
+        one_by_one |= ((q >> np.uint64(bit)) & np.uint64(1)) << np.uint64(3 * bit)
+    assert np.array_equal(_spread_bits(q), one_by_one)
+    g = np.arange(4.0)
+    pts = np.array([[x, y, z] for z in g for y in g for x in g])
+    octant = (pts[_morton_order(pts)] >= 2).astype(int) @ [1, 2, 4]
+    assert np.array_equal(octant, np.repeat(np.arange(8), 8))

@@ -192,3 +192,68 @@ def test_faces_that_share_two_edges_are_fanned_without_their_common_triangle(tmp
     # no triangle of the two cells' fans is (p001, m, p101) = points (0, 1, 2)
     tris = {tuple(sorted(int(v) for v in t if v < 13)) for t in tm.tets}
     assert (0, 1, 2) not in tris
+
+
+def _cyclone_volume_mesh():
+    import pyvista as pv
+
+    reader = pv.POpenFOAMReader(str(CYCLONE / "case.foam"))
+    reader.disable_all_patch_arrays()
+    reader.enable_patch_array("internalMesh")
+    return VolumeMesh.from_pyvista(reader.read()["internalMesh"], source="cyclone")
+
+
+@pytest.mark.skipif(not (CYCLONE / "case.foam").exists(), reason="openfoam_cyclone data missing")
+def test_apexes_weighed_in_one_pass_are_those_weighed_face_by_face():
+    """tet_split._best_apexes weighs the fans of many faces at once; face by face (each apex's fan joined to each
+    of the face's cells, the least smallest tet over them, the largest of those, ties to the smallest vertex id)
+    it gives the same (quality, position) for every face of 300 cells of the snapped cyclone mesh, hexahedra,
+    prisms and polyhedra, with and without a restriction of the allowed apexes."""
+    from tracking.mesh import FACE_TEMPLATES
+    from tracking.tet_split import CellFaces, _best_apexes, fan_from, smallest_tet
+
+    vm = _cyclone_volume_mesh()
+    tm = decompose(vm)
+    cf = CellFaces(vm, FACE_TEMPLATES)
+    rng = np.random.default_rng(5)
+    items = []
+    for c in rng.choice(vm.n_cells, 300, replace=False).tolist():
+        for f in cf.faces(c):
+            allowed = None if rng.random() < 0.5 else sorted(rng.choice(len(f), 2, replace=False).tolist())
+            items.append((f, c, allowed))
+    assert {len(f) for f, _, _ in items} >= {3, 4, 5}
+    got = _best_apexes(cf, items, tm.points, tm.cell_centre)
+    for (f, c, allowed), (q, j) in zip(items, got, strict=True):
+        key = tuple(sorted(f))
+        sides = [s for s in cf.cells_with(f) if s == c or key in cf.face_keys(s)]
+        k = len(f)
+        rows = np.repeat(np.asarray(f)[None, :], k, axis=0)
+        quality = np.min([smallest_tet(rows, fan_from(rows, np.arange(k)), tm.points,
+                                       np.repeat(tm.cell_centre[s][None, :], k, axis=0)) for s in sides], axis=0)
+        want = max(range(k) if allowed is None else allowed, key=lambda i: (quality[i], -f[i]))
+        assert (q, j) == (quality[want], want)
+
+
+@pytest.mark.skipif(not (CYCLONE / "case.foam").exists(), reason="openfoam_cyclone data missing")
+def test_a_repair_rewrites_the_tets_of_the_faces_it_names_as_a_fresh_fan_would():
+    """CellSplit.set_apexes rewrites the rows of the named faces only: the result equals a fresh fan of every
+    face with those apexes (tet_split.fan's ``apex``), and the rows of the other faces are unchanged."""
+    from tracking.mesh import FACE_TEMPLATES
+    from tracking.tet_split import CellSplit, fan
+
+    vm = _cyclone_volume_mesh()
+    centre_point = len(vm.points) + np.arange(vm.n_cells)
+    split = CellSplit(vm, FACE_TEMPLATES, vm.points, centre_point)
+    before = split.tets.copy()
+    apex = {}
+    for faces, _, _ in split.groups[::3]:  # a face of every third group, from its second-smallest vertex
+        f = faces[len(faces) // 2]
+        apex[tuple(sorted(f.tolist()))] = int(np.sort(f)[1])
+    split.set_apexes(apex)
+    changed = np.zeros(len(before), dtype=bool)
+    for faces, rows, cpt in split.groups:
+        tris = fan(faces, vm.points, apex=apex)
+        assert np.array_equal(split.tets[rows], CellSplit._tets(tris, cpt))
+        changed[rows.ravel()] = (split.tets[rows] != before[rows]).any(axis=2).ravel()
+    assert 0 < changed.sum() < 0.01 * len(before)
+    assert split.apex == apex
