@@ -353,10 +353,8 @@ def decompose(vm: VolumeMesh) -> TetMesh:
     tets, tet_cell = split.tets, split.tet_cell  # (rewritten in place by the repairs)
     poly_tet = poly_cells[tet_cell] if len(vm.polyhedra) else None
     apex, done, faces_of = split.apex, set(), None  # (the apexes the repairs chose, {sorted face: vertex})
+    vol6 = _six_volumes(points, tets)  # (kept up to date row by row: a repair changes a few tets)
     while True:
-        a, b, c, d = (points[tets[:, i]] for i in range(4))
-        vol6 = np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a)
-        del a, b, c, d
         cell_volume = np.bincount(tet_cell, weights=vol6, minlength=ncell) / 6.0
         scale = np.abs(cell_volume)[tet_cell] * 6.0
         degenerate = np.abs(vol6) <= 1e-10 * np.maximum(scale, 1e-300)
@@ -371,33 +369,39 @@ def decompose(vm: VolumeMesh) -> TetMesh:
             faces_of = faces_of or CellFaces(vm, FACE_TEMPLATES)
             fixed = apexes_without(faces_of, points, cell_centre, twice[:, 1:])
             if fixed and any(apex.get(k) != v for k, v in fixed.items()):
-                split.set_apexes(fixed)
+                rows = split.set_apexes(fixed)
+                vol6[rows] = _six_volumes(points, tets[rows])
                 continue
         if len(bad) and "apex" not in done:
             done.add("apex")
             faces_of = faces_of or CellFaces(vm, FACE_TEMPLATES)
             better = {k: v for k, v in better_apexes(faces_of, points, cell_centre, bad).items() if k not in apex}
             if better:
-                split.set_apexes(better)
+                rows = split.set_apexes(better)
+                vol6[rows] = _six_volumes(points, tets[rows])
                 continue
         if len(bad) and "point" not in done:
             done.add("point")
             moved = kernel_points(tets, tet_cell, points, bad, centre_point, np.where(cell_volume < 0, -1.0, 1.0))
             if len(moved):
+                rows = np.flatnonzero(np.isin(tet_cell, moved))
+                vol6[rows] = _six_volumes(points, tets[rows])
                 continue
         # the face matching: a triangle that more than two tets share (the fans of faces that share two
         # consecutive edges, in different cells) is fanned away too
-        tri, order, same = _tet_faces(tets, len(points))
+        triangles, order, same = _tet_faces(tets, len(points))
         triple = same[1:] & same[:-1]
         if triple.any() and len(done) < 8:
             done.add(f"triple{len(done)}")
             faces_of = faces_of or CellFaces(vm, FACE_TEMPLATES)
-            fixed = apexes_without(faces_of, points, cell_centre, np.unique(tri[order[np.flatnonzero(triple)]], axis=0))
+            fixed = apexes_without(faces_of, points, cell_centre,
+                                   np.unique(triangles(order[np.flatnonzero(triple)]), axis=0))
             if fixed and any(apex.get(k) != v for k, v in fixed.items()):
-                split.set_apexes(fixed)
+                rows = split.set_apexes(fixed)
+                vol6[rows] = _six_volumes(points, tets[rows])
                 continue
         break
-    del tri
+    del triangles
     # renumber the tets along a Morton (Z-order) curve of their centres: a walk then touches memory that
     # neighbouring steps and neighbouring particles share (once, on the final split; the face matching's sorted
     # rows follow the tets to their new numbers)
@@ -489,19 +493,33 @@ def decompose(vm: VolumeMesh) -> TetMesh:
                    face_cell, cell_volume, cell_centre, cell_vertices, notes)
 
 
+def _six_volumes(points, tets):
+    """Six times the signed volume of each tet (a, b, c, d): (b - a) x (c - a) . (d - a)."""
+    a, b, c, d = (points[tets[:, i]] for i in range(4))
+    return np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a)
+
+
 def _tet_faces(tets, n_points):
-    """(tri, order, same): each tet's four faces as sorted vertex triples (row 4 t + i: the face opposite vertex
-    i), their sorted order, and whether each one in that order equals the next."""
+    """(triangles, order, same): a function giving the sorted vertex triples of rows of the tets' faces (row 4 t + i:
+    the face of tet t opposite its vertex i), the rows in the triples' sorted order, and whether each row in that
+    order has the same triple as the next (the order within equal triples is arbitrary)."""
     opp = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])
-    tri = np.sort(tets[:, opp].reshape(-1, 3), axis=1)  # (4nt, 3), row = 4*t + i
-    if n_points < 2**21:
-        key = (tri[:, 0] << 42) | (tri[:, 1] << 21) | tri[:, 2]
-        order = np.argsort(key, kind="stable")
+    a, b, c = (tets[:, opp[:, j]].ravel() for j in range(3))  # (4nt,) each, row = 4*t + i
+    lo, hi = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
+    mid = a + b + c - lo - hi
+    del a, b, c
+    if n_points < 2**21:  # the triple packed in one int64 (three columns sorted at once were 2.5x slower)
+        key = (lo << 42) | (mid << 21) | hi
+        del lo, mid, hi
+        order = np.argsort(key)
         sk = key[order]
-        return tri, order, sk[1:] == sk[:-1]
-    order = np.lexsort((tri[:, 2], tri[:, 1], tri[:, 0]))
+        mask = 2**21 - 1
+        return (lambda rows: np.column_stack([key[rows] >> 42, (key[rows] >> 21) & mask, key[rows] & mask]),
+                order, sk[1:] == sk[:-1])
+    tri = np.column_stack([lo, mid, hi])
+    order = np.lexsort((hi, mid, lo))
     st = tri[order]
-    return tri, order, np.all(st[1:] == st[:-1], axis=1)
+    return (lambda rows: tri[rows]), order, np.all(st[1:] == st[:-1], axis=1)
 
 
 def _morton_order(c):

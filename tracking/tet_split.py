@@ -174,9 +174,13 @@ def duplicate_fan_triangles(tets, tet_cell, in_polyhedron) -> np.ndarray:
     sel = np.flatnonzero(in_polyhedron)
     if not len(sel):
         return np.zeros((0, 4), dtype=np.int64)
-    key = np.column_stack([tet_cell[sel], np.sort(tets[sel, :3], axis=1)])
-    rows, count = np.unique(key, axis=0, return_counts=True)
-    return rows[count > 1]
+    a, b, c = tets[sel, 0], tets[sel, 1], tets[sel, 2]
+    lo, hi = np.minimum(np.minimum(a, b), c), np.maximum(np.maximum(a, b), c)
+    key = np.column_stack([tet_cell[sel], lo, a + b + c - lo - hi, hi])
+    key = key[np.lexsort(key.T[::-1])]  # rows sorted as np.unique(axis=0) sorts them (which was 8x slower)
+    same = np.all(key[1:] == key[:-1], axis=1)
+    first = np.flatnonzero(same & ~np.concatenate([[False], same[:-1]]))  # the first row of each repeated run
+    return key[first]
 
 
 def apexes_without(cell_faces: CellFaces, points, cell_centre, triangles) -> dict:
@@ -349,10 +353,11 @@ class CellSplit:
         t[:, :, 3] = cell_point[:, None]
         return t
 
-    def set_apexes(self, apex: dict) -> None:
+    def set_apexes(self, apex: dict) -> np.ndarray:
         """Fan the faces ``apex`` names ({sorted vertex tuple: apex vertex}) from those apexes, in both cells; the
-        choices are kept in ``self.apex``."""
+        choices are kept in ``self.apex``.  Returns the rows of ``tets`` written."""
         self.apex.update(apex)
+        written = []
         for faces, rows, cpt in self.groups:
             k = faces.shape[1]
             named = {key for key in apex if len(key) == k}
@@ -365,3 +370,5 @@ class CellSplit:
                 continue
             rot = np.array([int(np.flatnonzero(faces[i] == apex[tuple(sorted(faces[i].tolist()))])[0]) for i in sel])
             self.tets[rows[sel]] = self._tets(fan_from(faces[sel], rot), cpt[sel])
+            written.append(rows[sel].ravel())
+        return np.concatenate(written) if written else np.zeros(0, dtype=np.int64)
