@@ -93,7 +93,7 @@ class RunProfile:
                 self._in_flow = False
 
         self._patch(R, "load_flow", flow_wrapper)
-        for name in ("_read_volume_file", "read_multiblock", "_read_surfaces"):
+        for name in ("_read_volume_file", "read_multiblock", "read_openfoam_case", "_read_surfaces"):
             self._timed(FL, name, "flow: read files")
         self._timed(FL, "decompose", "flow: prepare: tet decomposition")
         self._timed(FL.FlowField, "_assign_patches", "flow: prepare: patches")

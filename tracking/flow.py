@@ -677,36 +677,42 @@ class FlowField:
         if flow is not None:
             return flow
         t0 = _time.perf_counter()
-        import pyvista as pv
-
         if os.path.isdir(case) and not foams:
             open(fname, "a").close()
-        reader = pv.POpenFOAMReader(fname)
-        reader.disable_all_patch_arrays()
-        reader.enable_patch_array("internalMesh")
-        patches = [p for p in reader.patch_array_names if p.startswith("patch/") or p.startswith("boundary/")]
-        for p in patches:
-            reader.enable_patch_array(p)
-        if hasattr(reader, "decompose_polyhedra"):
-            reader.decompose_polyhedra = False
-        if hasattr(reader, "cell_to_point_creation"):
-            reader.cell_to_point_creation = True
-        times = reader.time_values
-        if times:
-            reader.set_active_time_value(times[-1] if time is None else float(time))
-        data = reader.read()
-        internal = data["internalMesh"]
-        surfaces = {}
-        bnd = data["boundary"] if "boundary" in data.keys() else None
-        if bnd is not None:
-            for name in bnd.keys():
-                blk = bnd[name]
-                surfaces[name] = blk if isinstance(blk, pv.PolyData) else blk.extract_surface(algorithm=None)
+        vm, surfaces = read_openfoam_case(fname, time, source=case)
         surfaces.update(_read_surfaces(patch_files))
-        vm = VolumeMesh.from_pyvista(internal, source=case)
-        del data, internal, bnd, reader
         flow = cls(vm, patch_surfaces=surfaces, patch_file_types=read_openfoam_boundary_types(casedir), **fields)
         return flow._store(key, t0, cache)
+
+
+def read_openfoam_case(fname, time=None, source=None):
+    """An OpenFOAM case through pyvista's reader (``fname``: its .foam file): the internal mesh with its fields at
+    the latest time (or ``time``) and the patches, as (VolumeMesh, {patch name: PolyData})."""
+    import pyvista as pv
+
+    reader = pv.POpenFOAMReader(fname)
+    reader.disable_all_patch_arrays()
+    reader.enable_patch_array("internalMesh")
+    patches = [p for p in reader.patch_array_names if p.startswith("patch/") or p.startswith("boundary/")]
+    for p in patches:
+        reader.enable_patch_array(p)
+    if hasattr(reader, "decompose_polyhedra"):
+        reader.decompose_polyhedra = False
+    if hasattr(reader, "cell_to_point_creation"):
+        reader.cell_to_point_creation = True
+    times = reader.time_values
+    if times:
+        reader.set_active_time_value(times[-1] if time is None else float(time))
+    data = reader.read()
+    internal = data["internalMesh"]
+    surfaces = {}
+    bnd = data["boundary"] if "boundary" in data.keys() else None
+    if bnd is not None:
+        for name in bnd.keys():
+            blk = bnd[name]
+            surfaces[name] = blk if isinstance(blk, pv.PolyData) else blk.extract_surface(algorithm=None)
+    vm = VolumeMesh.from_pyvista(internal, source=source or fname)
+    return vm, surfaces
 
 
 def _referenced(path):

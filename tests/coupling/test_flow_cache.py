@@ -67,7 +67,7 @@ def test_command_ends_without_teardown_and_loses_nothing(tmp_path):
 
 def test_profile_prints_a_start_up_breakdown(tmp_path, capsys, monkeypatch):
     """bouncestick run --profile: one line per step of the run on stderr (the cache miss, then the hit), the
-    same results as without it, and the timers removed afterwards."""
+    same results as without it, and the timers removed afterwards (the scene: the OpenFOAM channel case folder)."""
     import json
 
     import coupling.run as R
@@ -90,6 +90,8 @@ def test_profile_prints_a_start_up_breakdown(tmp_path, capsys, monkeypatch):
             assert steps[step] >= 0.0, step
         assert steps["tracking: push"] <= steps["tracking (total)"] <= steps["run (total)"]
         assert ("flow: read + prepare" in steps) == (expect == "miss")
+        if expect == "miss":  # the OpenFOAM case's read (pyvista's reader) is timed apart from the preparation
+            assert 0.0 < steps["flow: read files"] <= steps["flow: read + prepare"]
         assert ("flow: cache: load the entry" in steps) == (expect == "hit")
         fates.append(json.loads((tmp_path / expect / "summary.json").read_text())["fates"])
     assert fates[0] == fates[1]
