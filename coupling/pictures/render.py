@@ -590,3 +590,16 @@ def _axes(plotter, box, counts, direction, up, pixels: float, unit: str) -> None
     plotter.show_bounds(bounds=box.ravel(), grid=False, location="outer", ticks="outside",
                         font_size=16 if flat else 11, color="black", fmt="%.4g", use_2d=flat,
                         use_3d_text=False, **kwargs)
+    _clip_around(plotter.camera, box)
+
+
+def _clip_around(camera, box) -> None:
+    """Widen the camera's clipping range to hold the axis box and its labels: the range fitted to the walls cut
+    away the labels beyond them (the motorBike tutorial's floor seen from above: no tick label on x or y).  The
+    labels stand off the box by a share of the camera's distance, hence the range from half the box's nearest
+    depth to twice its farthest (a depth ratio of ~4 loses nothing of the depth buffer's precision)."""
+    position, view = np.asarray(camera.position), np.asarray(camera.direction)
+    depth = (_corners(box) - position) @ view
+    near, far = camera.clipping_range
+    far = max(far, 2.0 * depth.max())
+    camera.clipping_range = (max(min(near, 0.5 * depth.min()), 1e-3 * far), far)

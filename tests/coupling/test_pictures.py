@@ -544,3 +544,44 @@ def test_2d_section_along_axes_is_drawn_without_vtk_and_a_turned_one_with_it(tmp
         assert colours_in(png) > 50
         height, width = imread(png).shape[:2]
         assert width == 1200 and height >= 560
+
+
+def floor_with_a_block(n=17, size=4.0, block_height=1.5):
+    """A floor (faces +z) of size x size m with, on it, a block's four sides and top (faces outward) up to
+    block_height: the motorBike tutorial's lowerWall and bike, the deposit on the floor only."""
+    g = np.linspace(-size / 2, size / 2, n)
+    points = [[x, y, 0.0] for y in g for x in g]
+    polys = grid_quads(n, n)
+    b = len(points)
+    points += [[x, y, z] for z in (0.0, block_height) for y in (-0.25, 0.25) for x in (-0.5, 0.5)]
+    polys += [[b + i for i in q] for q in ([4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5])]
+    deposit = np.r_[np.full(len(polys) - 5, 1e-3), np.zeros(5)]
+    return make_map(points, polys, deposit, patch=np.r_[np.zeros(len(polys) - 5), np.ones(5)],
+                    names=("lowerWall", "bike"))
+
+
+def test_axis_labels_beyond_the_walls_are_not_clipped(tmp_path, monkeypatch):
+    """A floor seen from above, its axis box reaching up a block on it: the camera's clipping range fitted to
+    the walls cut away every tick label and title of the x axis under the floor (the motorBike tutorial's
+    map).  The range is widened to the axis box (render._clip_around): under the floor's lower edge there are
+    then separate marks (tick labels "-2" .. "2", "x [m]") beside the axis line and its ticks, one mark only
+    with the walls' range."""
+    from matplotlib.image import imread
+    from scipy import ndimage
+
+    import coupling.pictures.render as R
+
+    def marks_under_the_floor(png):
+        image = imread(png)[..., :3]
+        floor = (image[..., 0] > 0.6) & (image[..., 1] > 0.55) & (image[..., 2] < 0.4)  # the deposit's yellow
+        floor[int(0.75 * len(image)):] = False  # (not the colour bar's)
+        rows, cols = np.flatnonzero(floor.any(axis=1)), np.flatnonzero(floor.any(axis=0))
+        band = image[rows.max() + 5: rows.max() + 90, cols.min() - 40: cols.max() + 40].max(axis=2) < 0.8
+        return ndimage.label(band, structure=np.ones((3, 3)))[1]
+
+    dep = floor_with_a_block()
+    assert render_map(dep, tmp_path / "map.png") == tmp_path / "map.png"
+    monkeypatch.setattr(R, "_clip_around", lambda camera, box: None)
+    render_map(dep, tmp_path / "clipped.png")
+    assert marks_under_the_floor(tmp_path / "map.png") >= 6
+    assert marks_under_the_floor(tmp_path / "clipped.png") <= 2
