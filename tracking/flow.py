@@ -510,13 +510,10 @@ class FlowField:
         out = {name: patch_types.get(name) or self.patch_file_types.get(name) for name in self.patch_names}
         untyped = [name for name, kind in out.items() if kind is None]
         if untyped:
-            raw = {}  # the types written in an OpenFOAM case's polyMesh/boundary, to say what the file calls them
+            # the types written in an OpenFOAM case's polyMesh/boundary, to say what the file calls them
+            case = getattr(self, "openfoam_case", None)
+            raw = read_openfoam_boundary(case) if case else {}
             src = os.fspath(self.source)
-            boundary = os.path.join(src if os.path.isdir(src) else os.path.dirname(src), "constant", "polyMesh",
-                                    "boundary")
-            if os.path.isfile(boundary):
-                text = read_without_comments(boundary)
-                raw = {m.group(1): m.group(2) for m in re.finditer(r"(\w[\w.:-]*)\s*\{[^{}]*?\btype\s+(\w+)\s*;", text)}
             names = ", ".join(repr(n) + (f" (OpenFOAM type {raw[n]})" if n in raw else "") for n in untyped)
             err = PatchError(f"patch{'es' if len(untyped) > 1 else ''} {names} of {src} "
                              f"{'have' if len(untyped) > 1 else 'has'} no type; give each one in patch_types "
@@ -616,7 +613,24 @@ class FlowField:
         if found:
             flow.notes.append(f"{path}: patches {', '.join(found)} from foamToVTK's legacy export beside it "
                               f"({os.path.relpath(next(iter(found.values())), os.path.dirname(path))}, ...)")
+        flow._types_from_case(case_of_export(path, BOUNDARY_FILE), path)
         return flow
+
+    def _types_from_case(self, case, path):
+        """A file exported from an OpenFOAM case and lying in it (foamToVTK's VTK/ folder) carries its patches'
+        names but not their types: those the case's constant/polyMesh/boundary gives are taken from there (read
+        each run, not cached), and a note says so.  The case's patch types also name what the file calls the
+        patches that stay untyped (inlets and outlets, 'patch')."""
+        self.openfoam_case = case
+        if case is None:
+            return
+        types = read_openfoam_boundary_types(case)
+        filled = [n for n in self.patch_names if self.patch_file_types.get(n) is None and types.get(n)]
+        for name in filled:
+            self.patch_file_types[name] = types[name]
+        if filled:
+            self.notes.append(f"{path}: the types of {len(filled)} of its patches from "
+                              f"{os.path.join(case, BOUNDARY_FILE)} (the OpenFOAM case this export lies in)")
 
     @classmethod
     def _cached(cls, source, files, patch_files, options, flag, fields):
@@ -675,6 +689,7 @@ class FlowField:
         key, flow = cls._cached(case, _cache.openfoam_files(casedir or ".", time), patch_files, options, cache,
                                 fields)
         if flow is not None:
+            flow.openfoam_case = casedir or "."
             return flow
         t0 = _time.perf_counter()
         if os.path.isdir(case) and not foams:
@@ -682,7 +697,9 @@ class FlowField:
         vm, surfaces = read_openfoam_case(fname, time, source=case)
         surfaces.update(_read_surfaces(patch_files))
         flow = cls(vm, patch_surfaces=surfaces, patch_file_types=read_openfoam_boundary_types(casedir), **fields)
-        return flow._store(key, t0, cache)
+        flow._store(key, t0, cache)
+        flow.openfoam_case = casedir or "."
+        return flow
 
 
 def read_openfoam_case(fname, time=None, source=None):
@@ -889,7 +906,15 @@ def _read_surfaces(patch_files):
 def read_openfoam_boundary_types(case):
     """{patch: our type or None} from constant/polyMesh/boundary (wall, symmetry*, empty, wedge, cyclic*,
     patch)."""
-    path = os.path.join(case, "constant", "polyMesh", "boundary")
+    return {name: OPENFOAM_TYPES.get(kind) for name, kind in read_openfoam_boundary(case).items()}
+
+
+BOUNDARY_FILE = os.path.join("constant", "polyMesh", "boundary")
+
+
+def read_openfoam_boundary(case):
+    """{patch: its OpenFOAM type} from the case's constant/polyMesh/boundary ({} if there is none)."""
+    path = os.path.join(case, BOUNDARY_FILE)
     if not os.path.exists(path):
         return {}
     text = read_without_comments(path)
@@ -900,5 +925,5 @@ def read_openfoam_boundary_types(case):
         t = re.search(r"\btype\s+(\w+)\s*;", body)
         if name == "FoamFile" or t is None:
             continue
-        out[name] = OPENFOAM_TYPES.get(t.group(1))
+        out[name] = t.group(1)
     return out

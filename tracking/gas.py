@@ -123,13 +123,13 @@ def read_openfoam_sutherland(case_dir: str) -> tuple[float, float, str]:
     return values["As"], values["Ts"], path
 
 
-def case_of_export(path: str) -> str | None:
+def case_of_export(path: str, marker: str = THERMO_FILE) -> str | None:
     """The OpenFOAM case folder a foamToVTK export lies in (``case/VTK/name_T.vtm`` or a file below
-    ``case/VTK/``): the nearest folder above ``path`` holding constant/thermophysicalProperties, at most three
-    levels up; None if there is none."""
+    ``case/VTK/``): the nearest folder above ``path`` holding ``marker`` (constant/thermophysicalProperties,
+    or constant/polyMesh/boundary), at most three levels up; None if there is none."""
     here = os.path.dirname(os.path.abspath(path))
     for _ in range(3):
-        if os.path.exists(os.path.join(here, THERMO_FILE)):
+        if os.path.exists(os.path.join(here, marker)):
             return here
         here = os.path.dirname(here)
     return None

@@ -18,7 +18,7 @@ import pyvista as pv
 from bouncestick_cli import main
 from coupling.run import boundary_surface, run_scene
 from coupling.scene import SceneError, load_scene
-from tracking import FlowField, meshgen
+from tracking import FlowField, PatchError, meshgen
 from tracking.mesh import FACE_TEMPLATES
 
 from .conftest import channel_scene
@@ -109,10 +109,27 @@ def test_openfoam_channel_case_and_its_exports():
     check_map_faces(vtm, {**exact, "unnamed": 2 * 0.1 * 0.01}, rtol_patch=1e-6)
     # foamToVTK leaves out the empty patch: its faces are recognised as the 2-D front and back, not walls
     assert vtm.thin_axis == 2 and vtm.patch_file_types["unnamed"] == "symmetry"
-    assert len(vtm.notes) == 1 and "800 boundary faces" in vtm.notes[0] and "symmetry" in vtm.notes[0]
+    assert len(vtm.notes) == 2 and "800 boundary faces" in vtm.notes[0] and "symmetry" in vtm.notes[0]
+    # the export lies in its case (VTK_xml/): the types its polyMesh/boundary gives are taken from there
+    assert vtm.patch_file_types["walls"] == "wall" and vtm.patch_file_types["inlet"] is None
+    assert "the types of 1 of its patches from" in vtm.notes[1] and "polyMesh/boundary" in vtm.notes[1]
+    with pytest.raises(PatchError, match=r"patch 'inlet' \(OpenFOAM type patch\) of .*VTK_xml"):
+        vtm.resolve_patch_types({"outlet": "outlet"})
     legacy = FlowField.from_file(CHANNEL / "VTK" / "openfoam_channel_215.vtk", patch_files={
         p: CHANNEL / "VTK" / p / f"{p}_215.vtk" for p in ("inlet", "outlet", "walls")})
     check_map_faces(legacy, {**exact, "unnamed": 2 * 0.1 * 0.01}, rtol_patch=1e-6)
+
+
+def test_an_export_outside_its_case_has_no_patch_types(tmp_path):
+    """foamToVTK's .vtm copied out of its case folder: nothing says what its patches are, and a run must be told
+    (the error names each untyped patch); inside the case the walls' type came from the case."""
+    import shutil
+
+    shutil.copytree(CHANNEL / "VTK_xml", tmp_path / "export")
+    flow = FlowField.from_file(tmp_path / "export" / "openfoam_channel_215.vtm", cache=False)
+    assert flow.patch_file_types["walls"] is None and len(flow.notes) == 1
+    with pytest.raises(PatchError, match=r"patches 'inlet', 'outlet', 'walls' of .* have no type"):
+        flow.resolve_patch_types({})
 
 
 @pytest.mark.parametrize("route", ["case", "vtm"])
