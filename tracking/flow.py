@@ -694,9 +694,11 @@ class FlowField:
         t0 = _time.perf_counter()
         if os.path.isdir(case) and not foams:
             open(fname, "a").close()
-        vm, surfaces = read_openfoam_case(fname, time, source=case)
+        vm, surfaces, read_notes = read_openfoam_case(fname, time, source=case)
         surfaces.update(_read_surfaces(patch_files))
         flow = cls(vm, patch_surfaces=surfaces, patch_file_types=read_openfoam_boundary_types(casedir), **fields)
+        flow._mesh_notes += read_notes  # (kept in the cache entry: a cached run says it too)
+        flow.notes += read_notes
         flow._store(key, t0, cache)
         flow.openfoam_case = casedir or "."
         return flow
@@ -704,23 +706,26 @@ class FlowField:
 
 def read_openfoam_case(fname, time=None, source=None):
     """An OpenFOAM case through pyvista's reader (``fname``: its .foam file): the internal mesh with its fields at
-    the latest time (or ``time``) and the patches, as (VolumeMesh, {patch name: PolyData})."""
+    the latest time (or ``time``) and the patches, as (VolumeMesh, {patch name: PolyData}, notes: the field
+    files the reader could not parse)."""
     import pyvista as pv
 
-    reader = pv.POpenFOAMReader(fname)
-    reader.disable_all_patch_arrays()
-    reader.enable_patch_array("internalMesh")
-    patches = [p for p in reader.patch_array_names if p.startswith("patch/") or p.startswith("boundary/")]
-    for p in patches:
-        reader.enable_patch_array(p)
-    if hasattr(reader, "decompose_polyhedra"):
-        reader.decompose_polyhedra = False
-    if hasattr(reader, "cell_to_point_creation"):
-        reader.cell_to_point_creation = True
-    times = reader.time_values
-    if times:
-        reader.set_active_time_value(times[-1] if time is None else float(time))
-    data = reader.read()
+    with _vtk_errors_caught() as caught:  # (the reader parses the field files from its first query on)
+        reader = pv.POpenFOAMReader(fname)
+        reader.disable_all_patch_arrays()
+        reader.enable_patch_array("internalMesh")
+        patches = [p for p in reader.patch_array_names if p.startswith("patch/") or p.startswith("boundary/")]
+        for p in patches:
+            reader.enable_patch_array(p)
+        if hasattr(reader, "decompose_polyhedra"):
+            reader.decompose_polyhedra = False
+        if hasattr(reader, "cell_to_point_creation"):
+            reader.cell_to_point_creation = True
+        times = reader.time_values
+        if times:
+            reader.set_active_time_value(times[-1] if time is None else float(time))
+        data = reader.read()
+    unread = _unreadable_files(caught)
     internal = data["internalMesh"]
     surfaces = {}
     bnd = data["boundary"] if "boundary" in data.keys() else None
@@ -729,7 +734,40 @@ def read_openfoam_case(fname, time=None, source=None):
             blk = bnd[name]
             surfaces[name] = blk if isinstance(blk, pv.PolyData) else blk.extract_surface(algorithm=None)
     vm = VolumeMesh.from_pyvista(internal, source=source or fname)
-    return vm, surfaces
+    notes = []
+    if unread:
+        when = f" of time {reader.active_time_value:g}" if times else ""
+        notes.append(f"{source or fname}: VTK's OpenFOAM reader could not read {len(unread)} field file(s){when}, "
+                     f"so their fields are not in the flow: " + "; ".join(unread) + ". (It expands no '#include' "
+                     "or '$macro', which a tutorial's 0/ files use; the times a solver writes, and foamToVTK's "
+                     "export of this one, read.)")
+    return vm, surfaces, notes
+
+
+@contextlib.contextmanager
+def _vtk_errors_caught():
+    """VTK's error messages caught instead of printed (each one twice on stderr, through VTK's logger and
+    pyvista's): yields pyvista's catcher, whose ``events`` hold them."""
+    import pyvista as pv
+    from vtkmodules.vtkCommonCore import vtkLogger
+
+    level = vtkLogger.GetCurrentVerbosityCutoff()
+    vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_OFF)
+    try:
+        with pv.VtkErrorCatcher(raise_errors=False, send_to_logging=False) as caught:
+            yield caught
+    finally:
+        vtkLogger.SetStderrVerbosity(level)
+
+
+def _unreadable_files(caught) -> list:
+    """["file (line n: what)"] for each field file the OpenFOAM reader could not parse (other errors as given)."""
+    unread = []
+    for event in caught.events:
+        m = re.search(r"Error reading line (\d+) of (\S+): (.*)", event.alert)
+        unread.append(f"{os.path.basename(m.group(2))} (line {m.group(1)}: {m.group(3).strip()})" if m else
+                      event.alert.strip()[:200])
+    return unread
 
 
 def _referenced(path):

@@ -111,3 +111,33 @@ def test_boundary_types_of_patches_named_after_surface_regions(tmp_path):
 """)
     assert read_openfoam_boundary_types(tmp_path) == {"motorBike_frt-fairing:001%1": "wall", "frontAndBack": None,
                                                       "side+1": "symmetry"}
+
+
+def test_field_files_vtk_cannot_parse_are_named_in_a_note_not_printed(tmp_path, capfd, monkeypatch):
+    """A time folder holding a file with an '#includeEtc' directive (as a tutorial's 0/ files do): VTK's reader
+    leaves that field out and printed its error twice on stderr; now nothing is printed and one note names the
+    file, its line and the reason, also when the flow comes from the cache."""
+    import shutil
+
+    monkeypatch.setenv("BOUNCESTICK_CACHE_DIR", str(tmp_path / "cache"))
+    case = tmp_path / "channel"
+    shutil.copytree(CASE, case, ignore=shutil.ignore_patterns("VTK*"))
+    (case / "215" / "nut").write_text("""FoamFile { version 2.0; format ascii; class volScalarField; object nut; }
+dimensions [0 2 -1 0 0 0 0];
+internalField uniform 0;
+boundaryField
+{
+    #includeEtc "caseDicts/setConstraintTypes"
+    walls { type zeroGradient; }
+}
+""")
+    capfd.readouterr()
+    for expect in ("miss", "hit"):
+        flow = FlowField.from_file(case)
+        assert flow.cache_info["cache"] == expect
+        notes = [n for n in flow.notes if "could not read" in n]
+        assert len(notes) == 1 and "1 field file(s) of time 215" in notes[0]
+        assert "nut (line 6: Unsupported directive includeEtc)" in notes[0]
+        assert "nut" not in flow.volume.cell_data and "U" in flow.volume.cell_data
+    err = capfd.readouterr().err
+    assert "includeEtc" not in err and "ERR" not in err
