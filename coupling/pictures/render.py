@@ -90,6 +90,16 @@ def _nothing_message(field: str, dep) -> str:
     return f"{field.replace('_', ' ')} is zero on every wall face"
 
 
+def rebounds_note(field: str, dep) -> str | None:
+    """Under an empty deposit map where particles hit the walls and all rebounded: how many, and which field shows
+    where (the airFoil2D tutorial's quartz on steel: 41 impacts, none stuck)."""
+    hits = int(np.sum(dep.cell_data["impacts"])) if "impacts" in dep.cell_data.keys() else 0
+    if field not in DEPOSIT_FIELDS or not hits:
+        return None
+    return (f"{hits:,} wall impact{'s' if hits > 1 else ''}, every one a rebound: "
+            f"`bouncestick show RESULTS --field impacts` maps them")
+
+
 def _band_width(dep, axis: int, window_size) -> float:
     """2-D: the band width [m] that is BAND_PIXELS wide once the section fills the picture as ``_fit_camera``
     fits it (height 62 % of the picture plus room for the flow arrow, width 85 %)."""
@@ -298,6 +308,7 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     else:
         plotter.add_mesh(wall, color=NO_DEPOSIT, lighting=axis < 0, culling=culling, **WALL_LIGHT[axis < 0])
         plotter.add_text(_nothing_message(field, dep), position="lower_edge", font_size=22, color="black")
+        notes.append(rebounds_note(field, dep))
     _add_context(plotter, fill, outline, axis, size_m / factor)
 
     axis_box, axis_counts = _axis_box(focus)
@@ -317,6 +328,7 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     _axes(plotter, axis_box, axis_counts, direction, up, pixels, unit)
     plotter.add_text(title if title is not None else _default_title(field, dep), position="upper_left",
                      font_size=14, color="black")
+    notes = [n for n in notes if n]
     if notes:
         plotter.add_text("\n".join(notes), position="lower_left", font_size=10, color="#333333")
     if path is None:
@@ -512,6 +524,27 @@ def nice_range(low: float, high: float) -> tuple[float, float, int]:
             if 3 <= count <= 10 and widened <= 0.15 and (best is None or abs(count - 5) < best[0]):
                 best = (abs(count - 5), float(start), float(stop), count)
     return best[1:] if best is not None else (low, high, 2)
+
+
+def round_ticks(low: float, high: float, room: int) -> np.ndarray:
+    """The multiples in [low, high] of the smallest 1-2-2.5-5 step that gives at most ``room`` of them (two at
+    least): the ticks of a matplotlib axis, where the ends need no label.  (Keeping every k-th of nice_range's
+    ticks, so that both ends stay labelled, gave steps of 3: 5, 2, -1, -4 on the airFoil2D tutorial's map.)"""
+    span = high - low
+    if not span > 0:
+        return np.array([low])
+    tiny = 1e-9 * span
+    sparsest = np.array([low, high])
+    for e in range(int(np.floor(np.log10(span))) - 3, int(np.floor(np.log10(span))) + 2):
+        for m in (1.0, 2.0, 2.5, 5.0):
+            step = m * 10.0**e
+            first, last = np.ceil((low - tiny) / step), np.floor((high + tiny) / step)
+            if last - first + 1 < 2:
+                return sparsest  # (no round step gives two to ``room``: the sparsest that gives two or more)
+            sparsest = np.arange(first, last + 1) * step
+            if last - first + 1 <= room:
+                return sparsest
+    return sparsest
 
 
 def _face_bounds(surface) -> tuple[np.ndarray, np.ndarray]:

@@ -130,7 +130,12 @@ def finish(fig, path, dep, field: str, positive: np.ndarray, scale, notes: list[
         if not positive.all():
             notes.append("light grey: no deposit" if field in DEPOSIT_FIELDS else "light grey: zero")
     else:
-        fig.text(0.5, 0.05, R._nothing_message(field, dep), fontsize=22, ha="center", va="bottom")
+        notes.append(R.rebounds_note(field, dep))
+        notes = [n for n in notes if n]
+        # above the notes' lines (10 pt, ~14 px each)
+        fig.text(0.5, (18 + 14 * len(notes)) / h, R._nothing_message(field, dep), fontsize=22, ha="center",
+                 va="bottom")
+    notes = [n for n in notes if n]
     fig.text(0.004, 0.995, title if title is not None else R._default_title(field, dep), fontsize=16, va="top")
     if notes:
         fig.text(0.004, 0.006, "\n".join(notes), fontsize=10, color="#333333", va="bottom")
@@ -170,15 +175,15 @@ def _add_fill(ax, boundary, axis, factor, plane) -> None:
 def _axes(ax, box, counts, kr, ku, flip_x, flip_y, unit, size) -> None:
     """Round ticks on the box's two in-plane axes, a label every 60 pixels at most (as render's VTK axes), titled
     'x (mm)'; only the left and bottom spines."""
-    thin = R._thin_labels
     names = "xyz"
     ax.set_xlim(*(box[kr][::-1] if flip_x else box[kr]))
     ax.set_ylim(*(box[ku][::-1] if flip_y else box[ku]))
     ax.set_aspect("equal", adjustable="box", anchor="C")
     ax.apply_aspect()  # the axes' size on the picture, for the number of labels
     pos = ax.get_position()
-    ax.set_xticks(np.linspace(box[kr, 0], box[kr, 1], thin(counts[kr], int(pos.width * size[0] // 60) + 1)))
-    ax.set_yticks(np.linspace(box[ku, 0], box[ku, 1], thin(counts[ku], int(pos.height * size[1] // 45) + 1)))
+    # as many as the box's round range has (about five), fewer where they would come closer than 60 / 45 pixels
+    ax.set_xticks(R.round_ticks(*box[kr], min(counts[kr], int(pos.width * size[0] // 60) + 1)))
+    ax.set_yticks(R.round_ticks(*box[ku], min(counts[ku], int(pos.height * size[1] // 45) + 1)))
     ax.xaxis.set_major_formatter(_formatter())
     ax.yaxis.set_major_formatter(_formatter())
     ax.set_xlabel(f"{names[kr]} ({unit})", fontsize=13)

@@ -176,8 +176,8 @@ def draw_unwrapped(dep, path, field: str = "stuck_mass_per_area", log: bool | No
     backwards = coordinate and duct.axis[k] < 0  # the flow runs toward -x: x falls to the right
     ax.set_xlim(*(ends[::-1] if backwards else ends))
     ax.set_ylim(*shown)
-    start, stop, count = R.nice_range(*ends)  # round ticks; those beyond the wall's ends are not drawn
-    ax.set_xticks(np.linspace(start, stop, R._thin_labels(count, int(ax.get_position().width * w // 70) + 1)))
+    count = R.nice_range(*ends)[2]  # round ticks on the wall, about five, none closer than 70 pixels
+    ax.set_xticks(R.round_ticks(*ends, min(count, int(ax.get_position().width * w // 70) + 1)))
     ax.set_yticks(_angle_ticks(*shown))
     ax.xaxis.set_major_formatter(S._formatter())
     ax.yaxis.set_major_formatter(S._formatter())

@@ -585,3 +585,44 @@ def test_axis_labels_beyond_the_walls_are_not_clipped(tmp_path, monkeypatch):
     render_map(dep, tmp_path / "clipped.png")
     assert marks_under_the_floor(tmp_path / "map.png") >= 6
     assert marks_under_the_floor(tmp_path / "clipped.png") <= 2
+
+
+def test_round_ticks_are_multiples_of_a_round_step_inside_the_range():
+    """render.round_ticks (the 2-D maps' ticks): multiples of a 1-2-2.5-5 step inside the range, no more than
+    the room; keeping every k-th of a round range's ticks gave 5, 2, -1, -4 on the airFoil2D tutorial's map."""
+    from coupling.pictures.render import round_ticks
+
+    assert round_ticks(-4.0, 5.0, 5).tolist() == [-4.0, -2.0, 0.0, 2.0, 4.0]
+    assert round_ticks(-20.0, 20.0, 5).tolist() == [-20.0, -10.0, 0.0, 10.0, 20.0]
+    rng = np.random.default_rng(4)
+    for _ in range(500):
+        span = 10.0 ** rng.uniform(-6, 3)  # a map from a micron to a kilometre across, anywhere within 1000 spans
+        low = span * rng.uniform(-1e3, 1e3)
+        high = low + span
+        room = int(rng.integers(2, 12))
+        ticks = round_ticks(low, high, room)
+        assert 2 <= len(ticks) <= max(room, 3)  # (3 where no round step gives 2)
+        assert ticks.min() >= low - 1e-9 * (high - low) and ticks.max() <= high + 1e-9 * (high - low)
+        step = np.diff(ticks)
+        assert np.allclose(step, step[0], rtol=1e-9)
+        mantissa = step[0] / 10.0 ** np.floor(np.log10(step[0]) + 1e-6)
+        assert min(abs(mantissa - m) for m in (1.0, 2.0, 2.5, 5.0)) < 1e-6  # (differences of k * step)
+
+
+def test_an_empty_map_says_how_many_particles_hit_the_walls_and_rebounded(tmp_path):
+    """Nothing stuck, but particles hit the walls (the airFoil2D tutorial's quartz on steel at 25 m/s: 41 impacts,
+    all rebounds): the picture's notes say how many and which field maps them; with no impact, nothing is said."""
+    from coupling.pictures.render import rebounds_note
+
+    dep = channel()
+    zero = np.zeros(dep.n_cells)
+    for name in ("stuck_mass_per_area", "stuck_mass", "stuck"):
+        dep.cell_data[name] = zero.astype(dep.cell_data[name].dtype)
+    dep.cell_data["impacts"] = np.zeros(dep.n_cells, np.int64)
+    dep.field_data["stuck_total"] = np.array([0])
+    assert rebounds_note("stuck_mass_per_area", dep) is None
+    dep.cell_data["impacts"][:3] = [2, 1, 38]
+    assert rebounds_note("stuck_mass_per_area", dep) == (
+        "41 wall impacts, every one a rebound: `bouncestick show RESULTS --field impacts` maps them")
+    assert rebounds_note("impacts", dep) is None  # (a map of the impacts shows them)
+    assert render_map(dep, tmp_path / "map.png") == tmp_path / "map.png"
