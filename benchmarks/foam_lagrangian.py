@@ -294,18 +294,18 @@ picture = false
 
 
 def on_wall(case: Path, env, diameters, within: float, patch="walls"):
-    """Per diameter, OpenFOAM's parcels that end on the wall patch: stuck (inactive), or still active with their
-    centre within ``within`` of their diameter of it (its zero-area faces, as on an axis, left out): (on the wall,
-    of which active), from foamToVTK's export of the last time. OpenFOAM's parcels are points: one carried onto a
-    wall by a velocity that vanishes there comes to rest on it without its centre crossing the face, and so
-    without the 'stick' fate (peer_cyclone.py, peer_pipeCyclic.py)."""
+    """Per diameter, OpenFOAM's parcels that end on the wall patches (``patch``: a regular expression of their
+    names): stuck (inactive), or still active with their centre within ``within`` of their diameter of them (zero-
+    area faces, as on an axis, left out): (on the wall, of which active), from foamToVTK's export of the last time.
+    OpenFOAM's parcels are points: one carried onto a wall by a velocity that vanishes there comes to rest on it
+    without its centre crossing the face, and so without the 'stick' fate (peer_cyclone.py, peer_pipeCyclic.py)."""
     import pyvista as pv
 
     subprocess.run(["foamToVTK", "-case", str(case), "-latestTime"], capture_output=True, env=env, check=True)
     cloud = next((case / "VTK" / "lagrangian").rglob("*.vtp"))
-    walls = next(p for p in (case / "VTK").rglob(f"{patch}.vtp") if "lagrangian" not in str(p))
+    walls = [p for p in (case / "VTK").rglob("*.vtp") if "lagrangian" not in str(p) and re.fullmatch(patch, p.stem)]
     m = pv.read(cloud)
-    w = pv.read(walls).triangulate().compute_cell_sizes()
+    w = pv.merge([pv.read(p) for p in walls]).extract_surface(algorithm=None).triangulate().compute_cell_sizes()
     w = w.extract_cells(np.flatnonzero(w.cell_data["Area"] > 1e-12)).extract_surface(algorithm="dataset_surface")
     dist = np.abs(pv.PolyData(np.asarray(m.points, float)).compute_implicit_distance(w)["implicit_distance"])
     d = np.asarray(m.point_data["d"], float)
@@ -326,10 +326,12 @@ def openfoam_fates(log: str, stuck) -> dict:
 
 def stick_peer(flow: Path, tutorial: str, *, diameters, points, count: int, velocity, end_time: float,
                delta_t: float, rho: float, nu: float, walls: str, interactions: str, rounds: int, workdir=None,
-               reader="case") -> dict:
+               reader="case", boundaries=None) -> dict:
     """One peer run with stick walls on the OpenFOAM case ``flow``: quartz of ``diameters`` from ``points``
     (``count`` per diameter) at ``velocity`` until ``end_time``, OpenFOAM (``interactions``: its localInteraction
-    patch list, ``walls``: the wall patch whose hits it records) and bouncestick (the case folder, or with
+    patch list, ``walls``: the wall patch whose hits it records, or a regular expression of several) and
+    bouncestick (``boundaries``: the scene's [boundaries] lines, by default ``walls`` a wall, inlet and outlet;
+    the case folder, or with
     ``reader="vtk"`` its foamToVTK export: ``flow``/VTK/<case>_<T>.vtm), alternating for ``rounds`` after a
     warm-up of ours; prints each round (whole process, peak RSS, stuck per diameter, fates), the ratios per round
     and the capture per diameter of both (OpenFOAM's stuck and touching: :func:`on_wall`) with their difference
@@ -338,9 +340,9 @@ def stick_peer(flow: Path, tutorial: str, *, diameters, points, count: int, velo
     work = peer_workdir(flow, tutorial, workdir, points)
     file = flow if reader == "case" else sorted((flow / "VTK").glob("*.vtm"))[-1]
     scene = work / "scene.toml"
-    scene.write_text(peer_scene(f'file = "{file}"', f'walls = ["{walls}"]\noutlets = ["outlet"]\ninlets = ["inlet"]',
-                                diameters, count, work / "starts.csv", velocity, rho, rho * nu, end_time,
-                                10_000_000, work / "results"))
+    boundaries = boundaries or f'walls = ["{walls}"]\noutlets = ["outlet"]\ninlets = ["inlet"]'
+    scene.write_text(peer_scene(f'file = "{file}"', boundaries, diameters, count, work / "starts.csv", velocity,
+                                rho, rho * nu, end_time, 10_000_000, work / "results"))
     ours = [sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--quiet"]
     env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
     timed_process(ours, env)  # warm-up: kernels, the prepared mesh in the cache
@@ -351,7 +353,8 @@ def stick_peer(flow: Path, tutorial: str, *, diameters, points, count: int, velo
             copy_frozen_flow(flow, case)
             write_system(case, end_time, delta_t)
             write_constant(case, rho, nu)
-            write_cloud(case, diameters, points, velocity, 2650.0, interactions, walls)
+            write_cloud(case, diameters, points, velocity, 2650.0, interactions,
+                        f'"{walls}"' if re.search(r"[|.*()]", walls) else walls)  # (a quoted name: a regex)
             wall, rss, _, log = timed_process(["icoUncoupledKinematicParcelFoam", "-case", str(case)], of_env())
             stuck = stuck_per_diameter(case, diameters)
             fates = openfoam_fates(log, stuck)
@@ -364,7 +367,7 @@ def stick_peer(flow: Path, tutorial: str, *, diameters, points, count: int, velo
         print(f"round {r + 1}, {who:11s}: whole process {wall:6.2f} s, peak RSS {rss:5.0f} MB, stuck per "
               f"diameter {stuck.tolist()}, fates {fates}", flush=True)
     of, bs = rows["openfoam"], rows["bouncestick"]
-    touching, resting = on_wall(work / "openfoam", of_env(), diameters, within=0.5)
+    touching, resting = on_wall(work / "openfoam", of_env(), diameters, within=0.5, patch=walls)
     pairs = list(zip(of, bs, strict=True))
     print("whole process OpenFOAM / bouncestick per round: " + ", ".join(f"{a[0] / b[0]:.2f}" for a, b in pairs))
     print("peak RSS bouncestick / OpenFOAM per round: " + ", ".join(f"{b[1] / a[1]:.2f}" for a, b in pairs))
