@@ -510,20 +510,24 @@ def _fit_camera(plotter, corners, direction, up, parallel: bool, aspect: float, 
 
 def nice_range(low: float, high: float) -> tuple[float, float, int]:
     """Axis range widened to round ticks (a 1-2-2.5-5 step, 3 to 10 labels, about five preferred), by at most
-    15 % of the span at each end: (start, stop, number of labels). The exact range when none fits."""
+    15 % of the span at each end, else 25 %, else 40 %: (start, stop, number of labels).  The exact range when none
+    fits.  (At 15 % only, the motorBike's floor, x from -0.654 to 2.04 m, got the labels -0.6541 and 2.04.)"""
     span = high - low
     if span <= 0:
         return low, high, 1
-    best = None
-    for e in range(int(np.floor(np.log10(span))) - 2, int(np.floor(np.log10(span))) + 2):
-        for m in (1.0, 2.0, 2.5, 5.0):
-            step = m * 10.0**e
-            start, stop = np.floor(low / step + 1e-9) * step, np.ceil(high / step - 1e-9) * step
-            count = int(round((stop - start) / step)) + 1
-            widened = max(low - start, stop - high) / span
-            if 3 <= count <= 10 and widened <= 0.15 and (best is None or abs(count - 5) < best[0]):
-                best = (abs(count - 5), float(start), float(stop), count)
-    return best[1:] if best is not None else (low, high, 2)
+    for most in (0.15, 0.25, 0.4):
+        best = None
+        for e in range(int(np.floor(np.log10(span))) - 2, int(np.floor(np.log10(span))) + 2):
+            for m in (1.0, 2.0, 2.5, 5.0):
+                step = m * 10.0**e
+                start, stop = np.floor(low / step + 1e-9) * step, np.ceil(high / step - 1e-9) * step
+                count = int(round((stop - start) / step)) + 1
+                widened = max(low - start, stop - high) / span
+                if 3 <= count <= 10 and widened <= most and (best is None or abs(count - 5) < best[0]):
+                    best = (abs(count - 5), float(start), float(stop), count)
+        if best is not None:
+            return best[1:]
+    return low, high, 2
 
 
 def round_ticks(low: float, high: float, room: int) -> np.ndarray:

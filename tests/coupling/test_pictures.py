@@ -626,3 +626,18 @@ def test_an_empty_map_says_how_many_particles_hit_the_walls_and_rebounded(tmp_pa
         "41 wall impacts, every one a rebound: `bouncestick show RESULTS --field impacts` maps them")
     assert rebounds_note("impacts", dep) is None  # (a map of the impacts shows them)
     assert render_map(dep, tmp_path / "map.png") == tmp_path / "map.png"
+
+
+def test_axis_ranges_widen_further_before_giving_up_round_ends():
+    """render.nice_range: round ends within 15 % of the span where they exist (as before), else within 25 % or
+    40 %: the motorBike's floor box, x from -0.654 to 2.04 m and y from -1.067 to 1.265 m, got the unround end
+    labels -0.6541 / 2.04 and -1.067 / 1.265 when only 15 % was tried."""
+    from coupling.pictures.render import nice_range
+
+    assert nice_range(0.0, 9.2) == (0.0, 10.0, 5)  # within 15 %: unchanged
+    for low, high in ((-0.6541, 2.04), (-1.067, 1.265)):
+        start, stop, count = nice_range(low, high)
+        step = (stop - start) / (count - 1)
+        assert start <= low and stop >= high and max(low - start, stop - high) <= 0.4 * (high - low)
+        assert np.allclose([start / step, stop / step], np.round([start / step, stop / step]))  # round ends
+        assert min(abs(step / 10.0 ** np.floor(np.log10(step)) - m) for m in (1, 2, 2.5, 5)) < 1e-9
