@@ -3,6 +3,7 @@
 #
 #   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|all]
 #                                                                                              (default: all)
+#   cases/openfoam_tutorials/make_flows.sh motorBike      # not in 'all': ~15 min
 #
 # For each case: copy incompressible/simpleFoam/<name> (squareBendHot: compressible/rhoSimpleFoam/squareBend)
 # from the installed tutorials into run/<name>/, blockMesh (airFoil2D ships its mesh: none) + simpleFoam
@@ -23,7 +24,10 @@
 #               tripled its time; nothing here reads them); stops on residualControl after ~156 iterations (~1 min)
 #   cyclone   : lagrangian/MPPICFoam/cyclone's mesh (blockMesh + snappyHexMesh, as its Allrun) with a steady
 #               single-phase simpleFoam flow instead of MPPICFoam (cyclone_flow.sh), 1500 iterations (~2.5 min)
-# Environment: OPENFOAM_TUTORIALS (tutorial root), SQUAREBEND_END_TIME, PITZDAILY_END_TIME.
+#   motorBike : as its Allrun (surfaceFeatureExtract, blockMesh, snappyHexMesh with layers, potentialFoam -writephi
+#               for the initial field, simpleFoam k-omega SST to endTime 500), but serial: 353 525 cells, ~4 min of
+#               meshing and ~11 min of simpleFoam (MOTORBIKE_END_TIME to change it)
+# Environment: OPENFOAM_TUTORIALS (tutorial root), SQUAREBEND_END_TIME, PITZDAILY_END_TIME, MOTORBIKE_END_TIME.
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 ROOT=${OPENFOAM_TUTORIALS:-/usr/share/doc/openfoam-examples/examples}
@@ -64,13 +68,21 @@ run_case() {  # name endTime write_all [mesh] [tutorial folder] [solver and its 
     t0=$(now)
     if [ "$mesh" = blockMesh ]; then blockMesh > log.blockMesh 2>&1
     elif [ "$mesh" = cyclone ]; then bash "$HERE/cyclone_flow.sh" 33 33 63 1500  # + snappyHexMesh, checkMesh
+    elif [ "$mesh" = motorBike ]; then
+        cp "$ROOT/resources/geometry/motorBike.obj.gz" constant/triSurface/
+        surfaceFeatureExtract > log.surfaceFeatureExtract 2>&1
+        blockMesh > log.blockMesh 2>&1
+        snappyHexMesh -overwrite > log.snappyHexMesh 2>&1
+        checkMesh > log.checkMesh 2>&1 || true  # (it fails the mesh on 14 highly skewed faces only)
+        rm -rf 0 && cp -r 0.orig 0
+        potentialFoam -writephi > log.potentialFoam 2>&1  # the initial field, as its Allrun
     else checkMesh > log.checkMesh 2>&1; fi
     [ "$name" = pipeCyclic ] && prepare_pipeCyclic
     t1=$(now)
     $solver > "$log" 2>&1
     t2=$(now)
     local T
-    T=$(foamListTimes -latestTime 2>/dev/null | tail -1)
+    T=$(foamListTimes -latestTime -withZero 2>/dev/null | tail -1)  # (-withZero: potentialFoam writes into 0)
     for d in $(foamListTimes -withZero 2>/dev/null); do
         [ "$d" = "$T" ] || rm -rf "$d"
     done
@@ -107,6 +119,7 @@ case "$what" in
     squareBendHot) run_case squareBendHot "" no blockMesh "$ROOT/compressible/rhoSimpleFoam/squareBend" \
                    "rhoSimpleFoam -noFunctionObjects" ;;
     cyclone)    run_case cyclone "" no cyclone "$ROOT/lagrangian/MPPICFoam/cyclone" ;;
+    motorBike)  run_case motorBike "${MOTORBIKE_END_TIME:-500}" no motorBike "$TUT/motorBike" ;;
     all)        run_case pitzDaily "${PITZDAILY_END_TIME:-}" yes
                 run_case squareBend "${SQUAREBEND_END_TIME:-300}" no
                 run_case airFoil2D 500 no checkMesh
@@ -114,6 +127,6 @@ case "$what" in
                 run_case squareBendHot "" no blockMesh "$ROOT/compressible/rhoSimpleFoam/squareBend" \
                     "rhoSimpleFoam -noFunctionObjects"
                 run_case cyclone "" no cyclone "$ROOT/lagrangian/MPPICFoam/cyclone" ;;
-    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|all]" >&2; exit 2 ;;
+    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|motorBike|all]" >&2; exit 2 ;;
 esac
 echo "total wall time: $(dt "$start" "$(now)") s"
