@@ -33,7 +33,9 @@ def test_local_cluster_of_two_gives_the_in_process_result(tmp_path, monkeypatch)
     assert here.summary["chunks"] == 1 and dask.summary["chunks"] == 3
     assert_same(result(here.output_dir), result(dask.output_dir))
     assert dask.summary["impacts"] > 30
-    assert sorted(built.values()) == [1, 1]  # two workers, three chunks: one engine each
+    # two workers, three chunks: each worker that tracked chunks built the engine once for all of them (on a
+    # loaded machine Dask may give all three to one worker, which the test asserted could not happen)
+    assert len(built) == 2 and max(built.values()) == 1
 
 
 @pytest.mark.parametrize("value, words", [("local:0", "local:N with N >= 1"), ("nowhere", "tcp://HOST:PORT")])
