@@ -364,7 +364,7 @@ def decompose(vm: VolumeMesh) -> TetMesh:
         mixed = (nneg > 0) & (nneg < ntet)
         bad = np.union1d(np.unique(tet_cell[degenerate]), np.flatnonzero(mixed))
         twice = duplicate_fan_triangles(tets, tet_cell, poly_tet) if poly_tet is not None else ()
-        if len(twice) and len(done) < 6:  # (a repair of another kind can make new ones: checked after each split)
+        if len(twice) and len(done) < 6:  # (a repair of another kind can make new ones: checked after each repair)
             done.add(f"shared{len(done)}")
             faces_of = faces_of or CellFaces(vm, FACE_TEMPLATES)
             fixed = apexes_without(faces_of, points, cell_centre, twice[:, 1:])
