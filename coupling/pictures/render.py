@@ -624,9 +624,16 @@ def _axes(plotter, box, counts, direction, up, pixels: float, unit: str) -> None
             kwargs[f"show_{name}axis"] = False
     # a 2-D section (parallel projection) needs VTK's 2-D axis mode: its 3-D mode scales the labels up
     flat = plotter.camera.parallel_projection
-    plotter.show_bounds(bounds=box.ravel(), grid=False, location="outer", ticks="outside",
-                        font_size=16 if flat else 11, color="black", fmt="%.4g", use_2d=flat,
-                        use_3d_text=False, **kwargs)
+    cube = plotter.show_bounds(bounds=box.ravel(), grid=False, location="outer", ticks="outside",
+                               font_size=16 if flat else 11, color="black", fmt="%.4g", use_2d=flat,
+                               use_3d_text=False, **kwargs)
+    for name in "xyz":  # an axis left out: VTK still drew its labels, ticks and title, squashed, at a corner
+        if kwargs.get(f"show_{name}axis", True) is False:
+            axis = name.upper()
+            getattr(cube, f"Set{axis}AxisLabelVisibility")(0)
+            getattr(cube, f"Set{axis}AxisTickVisibility")(0)
+            getattr(cube, f"Set{axis}AxisMinorTickVisibility")(0)
+            getattr(cube, f"Set{axis}Title")(" ")  # (an empty title is a VTK error)
     _clip_around(plotter.camera, box)
 
 

@@ -641,3 +641,23 @@ def test_axis_ranges_widen_further_before_giving_up_round_ends():
         assert start <= low and stop >= high and max(low - start, stop - high) <= 0.4 * (high - low)
         assert np.allclose([start / step, stop / step], np.round([start / step, stop / step]))  # round ends
         assert min(abs(step / 10.0 ** np.floor(np.log10(step)) - m) for m in (1, 2, 2.5, 5)) < 1e-9
+
+
+def test_an_axis_left_out_draws_no_labels_ticks_or_title():
+    """render._axes leaves out an axis seen end-on (here z, the camera looking down it); pyvista's show_zaxis=False
+    hid only its line's visibility flag, and VTK still drew its labels, ticks and title squashed at a corner of
+    the map (the motorBike's floor seen from above)."""
+    import coupling.pictures.render as R
+
+    plotter = pv.Plotter(off_screen=True, window_size=(600, 450))
+    box = np.array([[-2.0, 2.0], [-2.0, 2.0], [0.0, 1.5]])
+    direction, up = np.array([0.1, 0.3, 0.95]), np.array([0.0, 0.95, -0.3])
+    direction /= np.linalg.norm(direction)
+    up -= direction * (up @ direction)
+    up /= np.linalg.norm(up)
+    R._axes(plotter, box, [5, 5, 4], direction, up, 90.0, "m")
+    cube = plotter.renderer.cube_axes_actor
+    assert cube.GetXAxisLabelVisibility() and cube.GetYAxisTickVisibility()
+    assert not (cube.GetZAxisLabelVisibility() or cube.GetZAxisTickVisibility() or cube.GetZAxisMinorTickVisibility())
+    assert cube.GetZTitle().strip() == "" and cube.GetXTitle() == "x [m]"
+    plotter.close()
