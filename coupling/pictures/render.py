@@ -601,10 +601,13 @@ def _axis_box(bounds: np.ndarray) -> tuple[np.ndarray, list[int]]:
 
 
 def _thin_labels(count: int, room: int) -> int:
-    """Fewest skips of the round ticks that leave at most ``room`` labels (the ends, at least)."""
+    """Fewest skips of the round ticks that leave at most ``room`` labels (the ends, at least); where only the two
+    ends would be left (7 intervals, a prime number, on the motorBike's x axis) but every tick fits at two thirds
+    of the spacing ``room`` assumes (40 pixels a label instead of 60), every tick."""
     for skip in range(1, count):
         if (count - 1) % skip == 0 and (count - 1) // skip + 1 <= max(room, 2):
-            return (count - 1) // skip + 1
+            labels = (count - 1) // skip + 1
+            return count if labels == 2 < count <= 1.5 * room else labels
     return 2
 
 

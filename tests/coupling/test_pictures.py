@@ -661,3 +661,15 @@ def test_an_axis_left_out_draws_no_labels_ticks_or_title():
     assert not (cube.GetZAxisLabelVisibility() or cube.GetZAxisTickVisibility() or cube.GetZAxisMinorTickVisibility())
     assert cube.GetZTitle().strip() == "" and cube.GetXTitle() == "x [m]"
     plotter.close()
+
+
+def test_labels_thin_to_both_ends_only_when_the_ticks_would_crowd():
+    """render._thin_labels keeps a 3-D axis's labels evenly spaced from end to end: the fewest skips that fit the
+    room (9 ticks in room for 6: every other one). 8 ticks have 7 intervals, which thin only to the two ends: the
+    motorBike's x axis showed just -1 and 2.5; now every tick where all fit at 40 pixels a label (room counts 60)."""
+    from coupling.pictures.render import _thin_labels
+
+    assert _thin_labels(9, 6) == 5 and _thin_labels(5, 6) == 5 and _thin_labels(10, 4) == 4
+    assert _thin_labels(8, 6) == 8  # 8 <= 1.5 * 6
+    assert _thin_labels(8, 4) == 2  # they would crowd: the ends only, as before
+    assert _thin_labels(3, 1) == 2
