@@ -688,19 +688,18 @@ class FlowField:
         options = {"reader": "openfoam", "time": time}
         key, flow = cls._cached(case, _cache.openfoam_files(casedir or ".", time), patch_files, options, cache,
                                 fields)
-        if flow is not None:
-            flow.openfoam_case = casedir or "."
-            return flow
-        t0 = _time.perf_counter()
-        if os.path.isdir(case) and not foams:
-            open(fname, "a").close()
-        vm, surfaces, read_notes = read_openfoam_case(fname, time, source=case)
-        surfaces.update(_read_surfaces(patch_files))
-        flow = cls(vm, patch_surfaces=surfaces, patch_file_types=read_openfoam_boundary_types(casedir), **fields)
-        flow._mesh_notes += read_notes  # (kept in the cache entry: a cached run says it too)
-        flow.notes += read_notes
-        flow._store(key, t0, cache)
-        flow.openfoam_case = casedir or "."
+        if flow is None:
+            t0 = _time.perf_counter()
+            if os.path.isdir(case) and not foams:
+                open(fname, "a").close()
+            vm, surfaces, read_notes = read_openfoam_case(fname, time, source=case)
+            surfaces.update(_read_surfaces(patch_files))
+            flow = cls(vm, patch_surfaces=surfaces, patch_file_types=read_openfoam_boundary_types(casedir),
+                       **fields)
+            flow._mesh_notes += read_notes  # (kept in the cache entry: a cached run says it too)
+            flow.notes += read_notes
+            flow._store(key, t0, cache)
+        flow.openfoam_case = casedir or "."  # (whose polyMesh/boundary names the types of untyped patches)
         return flow
 
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def fan(faces, points=None, rtol=1e-4, apex=None):
+def fan(faces, points=None, rtol=1e-4):
     """Fan-triangulate faces (n, k): returns (n, k-2, 3).
 
     The apex is the face's smallest vertex index (so the two cells sharing a face split it identically), unless
@@ -33,10 +33,8 @@ def fan(faces, points=None, rtol=1e-4, apex=None):
     findBasePoint).  The threshold is not a round-off one: coordinates read as float32 (OpenFOAM's and many VTK
     readers) put a collinear point ~1e-7 of the coordinates off its line, and the sliver tet fanned from it (a
     barycentric frame ~1e4 times too steep, pipeCyclic's refined cells) made the walk step back and forth
-    between it and its neighbour until it gave up.
-
-    ``apex``: {sorted vertex tuple of a face: its apex vertex} (from :func:`better_apexes`), which overrides both
-    rules for the faces it names.
+    between it and its neighbour until it gave up.  The repairs' apexes (:func:`better_apexes`,
+    :func:`apexes_without`) override both rules face by face (:meth:`CellSplit.set_apexes`).
     """
     n, k = faces.shape
     rot = np.argmin(faces, axis=1)
@@ -56,14 +54,6 @@ def fan(faces, points=None, rtol=1e-4, apex=None):
             best = np.where(better, order[:, c], best)
             best_q = np.where(better, q, best_q)
         rot[np.flatnonzero(bad)] = best  # a face with no good apex keeps its best fan; the volume check reports it
-    if apex:
-        named = {key for key in apex if len(key) == k}
-        firsts = np.array(sorted({key[0] for key in named}), dtype=faces.dtype)
-        for i in np.flatnonzero(np.isin(faces.min(axis=1), firsts)):  # a few rows: the faces that were named
-            key = tuple(sorted(faces[i].tolist()))
-            if key in named:
-                rot[i] = int(np.flatnonzero(faces[i] == apex[key])[0])
-    if bad.any() or apex:
         tris = fan_from(faces, rot)
     return tris
 

@@ -237,9 +237,9 @@ def test_apexes_weighed_in_one_pass_are_those_weighed_face_by_face():
 @pytest.mark.skipif(not (CYCLONE / "case.foam").exists(), reason="openfoam_cyclone data missing")
 def test_a_repair_rewrites_the_tets_of_the_faces_it_names_as_a_fresh_fan_would():
     """CellSplit.set_apexes rewrites the rows of the named faces only: the result equals a fresh fan of every
-    face with those apexes (tet_split.fan's ``apex``), and the rows of the other faces are unchanged."""
+    face, each named one fanned from its apex instead, and the rows of the other faces are unchanged."""
     from tracking.mesh import FACE_TEMPLATES
-    from tracking.tet_split import CellSplit, fan
+    from tracking.tet_split import CellSplit, fan, fan_from
 
     vm = _cyclone_volume_mesh()
     centre_point = len(vm.points) + np.arange(vm.n_cells)
@@ -252,7 +252,11 @@ def test_a_repair_rewrites_the_tets_of_the_faces_it_names_as_a_fresh_fan_would()
     split.set_apexes(apex)
     changed = np.zeros(len(before), dtype=bool)
     for faces, rows, cpt in split.groups:
-        tris = fan(faces, vm.points, apex=apex)
+        tris = fan(faces, vm.points)
+        if faces.shape[1] > 3:  # (a triangle is its own fan)
+            for i, f in enumerate(faces.tolist()):
+                if tuple(sorted(f)) in apex:
+                    tris[i] = fan_from(faces[i:i + 1], np.array([f.index(apex[tuple(sorted(f))])]))[0]
         assert np.array_equal(split.tets[rows], CellSplit._tets(tris, cpt))
         changed[rows.ravel()] = (split.tets[rows] != before[rows]).any(axis=2).ravel()
     assert 0 < changed.sum() < 0.01 * len(before)
