@@ -135,7 +135,6 @@ def finish(fig, path, dep, field: str, positive: np.ndarray, scale, notes: list[
         # above the notes' lines (10 pt, ~14 px each)
         fig.text(0.5, (18 + 14 * len(notes)) / h, R._nothing_message(field, dep), fontsize=22, ha="center",
                  va="bottom")
-    notes = [n for n in notes if n]
     fig.text(0.004, 0.995, title if title is not None else R._default_title(field, dep), fontsize=16, va="top")
     if notes:
         fig.text(0.004, 0.006, "\n".join(notes), fontsize=10, color="#333333", va="bottom")
