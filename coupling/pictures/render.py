@@ -263,12 +263,13 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     fill, outline = _context(pv, boundary, axis)
     fill = _scaled(fill, factor) if fill is not None else None
     outline = _scaled(outline, factor) if outline is not None else None
-    direction, up = _view(dep, axis, flow)
     positive = np.isfinite(values) & (values > 0)
     wall.cell_data["value"] = np.where(positive, values, np.nan)
     centres, normals, areas = face_geometry(dep)
     focus = _focus_box(wall, np.where(positive, values, 0.0) * areas, every_deposit=axis >= 0)
     shown = centres / factor
+    in_focus = ~np.any((shown < focus[:, 0] - 1e-9) | (shown > focus[:, 1] + 1e-9), axis=1)
+    direction, up = _view(dep, axis, flow, in_focus)
     plane = [i for i in range(3) if i != axis]  # a 2-D section's band lies on its lower plane: test in-plane
     outside = positive & ~np.all((shown[:, plane] >= focus[plane, 0]) & (shown[:, plane] <= focus[plane, 1]), axis=1)
     if axis < 0 and field in PER_AREA_FIELDS and positive.any():
@@ -411,9 +412,12 @@ def _add_context(plotter, fill, outline, axis: int, size: float) -> None:
         plotter.add_mesh(outline, color=CONTEXT, line_width=1.5)
 
 
-def _view(dep, axis: int, flow):
+def _view(dep, axis: int, flow, in_focus=None):
     """2-D: along the thin axis, flow left to right (or the coordinate axis within SNAP_DEG of it). 3-D:
-    ``choose_view`` on the deposit (area where none), from the upstream side, seeing the flow across the picture."""
+    ``choose_view`` on the deposit (area where none), from the upstream side, seeing the flow across the picture;
+    only the faces ``in_focus`` (the main view's box) count: a deposit the zoom leaves to the overview does not
+    choose the camera (the motorBike tutorial: one 0.004 m2 floor face 5 m downstream outweighed the 14 faces of
+    0.0003 m2 on the bike, and the bike was seen from straight above)."""
     if axis >= 0:
         direction = np.eye(3)[axis]
         right = flow
@@ -431,6 +435,8 @@ def _view(dep, axis: int, flow):
     deposit = field_values(dep, "stuck_mass_per_area") if "stuck_mass" in dep.cell_data else None
     if deposit is not None:  # the wall that shows the most faces with a deposit, not the heaviest few grains
         deposit = (np.nan_to_num(deposit) > 0).astype(float)
+        if in_focus is not None and (deposit * in_focus).any():
+            deposit = deposit * in_focus
     return choose_view(centres, normals, areas, deposit, np.asarray(dep.points),
                        prefer=None if flow is None else -flow, flow=flow)
 

@@ -673,3 +673,35 @@ def test_labels_thin_to_both_ends_only_when_the_ticks_would_crowd():
     assert _thin_labels(8, 6) == 8  # 8 <= 1.5 * 6
     assert _thin_labels(8, 4) == 2  # they would crowd: the ends only, as before
     assert _thin_labels(3, 1) == 2
+
+
+def test_a_deposit_left_to_the_overview_does_not_choose_the_camera(tmp_path, monkeypatch):
+    """A block (the bike) on a long floor of large faces: the deposit on the block's -y side, and one light grain
+    on a floor face far downstream, which the 3-D zoom leaves to the overview. Weighed by area, that one floor face
+    (16 m2) outweighed the block's side (1.5 m2) and the camera looked straight down on the block (the motorBike
+    tutorial's map, its 14 grains on the bike hidden); the view is chosen from the faces in the zoom's box."""
+    import coupling.pictures.render as R
+
+    xs, ys = np.linspace(-2.0, 14.0, 5), np.linspace(-8.0, 8.0, 5)
+    points = [[x, y, 0.0] for y in ys for x in xs]
+    polys = grid_quads(5, 5)
+    b = len(points)
+    points += [[x, y, z] for z in (0.0, 1.5) for y in (-0.25, 0.25) for x in (-0.5, 0.5)]
+    polys += [[b + i for i in q] for q in ([4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5])]
+    deposit = np.zeros(len(polys))
+    deposit[len(polys) - 4] = 1e-3  # the block's -y side
+    deposit[7] = 1e-7  # a floor face at x 10..14, y -4..0
+    dep = make_map(points, polys, deposit, patch=np.r_[np.zeros(16), np.ones(5)], names=("lowerWall", "bike"))
+    centres, _, area = face_geometry(dep)
+    box = _focus_box(dep, deposit * area, every_deposit=False)
+    in_focus = np.all((centres >= box[:, 0]) & (centres <= box[:, 1]), axis=1)
+    assert in_focus[len(polys) - 4] and not in_focus[7]
+    flow = np.array([1.0, 0.0, 0.0])
+    assert _view(dep, -1, flow)[0][2] > 0.8  # every deposit weighed by area: from above
+    direction = _view(dep, -1, flow, in_focus)[0]
+    assert direction[1] < -0.5 and direction[2] < 0.5, direction  # the block's side, from -y
+
+    seen = []
+    monkeypatch.setattr(R, "_view", lambda *a: seen.append(_view(*a)[0]) or _view(*a))
+    assert render_map(dep, tmp_path / "map.png") == tmp_path / "map.png"
+    assert np.allclose(seen[0], direction)
