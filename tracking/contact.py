@@ -4,6 +4,16 @@ p + s*D touches a wall triangle (face interior from the fluid side, edges, verti
 Triangles of wall patches are binned in a uniform grid; a per-tet flag marks the tets whose bounding box,
 grown by the largest particle radius, overlaps a wall triangle's box, so that steps far from walls skip
 the test entirely.
+
+The grid has as many bins as 4x the wall triangles, over the whole domain; a wall of small triangles in a
+small part of it (OpenFOAM's motorBike tutorial: the bike's 110 000 triangles in a 20 m tunnel, bins of
+0.14 m) puts hundreds of triangles in a bin (952 at most), and every sweep near the bike tested them all
+(11 000 particle-steps/s, 99.5 % of the push in location). A bin listing more than DENSE_BIN triangles is
+therefore split into a sub-grid of m^3 bins (``refine_wall_grid``), encoded in the same two arrays: the bin
+lists one negative item -(pos + 1), and ``items[pos]`` = m, ``items[pos + 1 : pos + m^3 + 2]`` the sub-bins'
+start offsets into ``items``. A triangle is listed in every sub-bin its box reaches, indexed by the same
+monotone map as the queries (``_sub_bin``), so a sweep tests the same triangles whose boxes meet its own box
+as before, and picks the same one (the earliest contact, ties to the lower triangle id).
 """
 
 from __future__ import annotations
@@ -34,21 +44,64 @@ def _first_approach_root(qa, qb, qc):
     return np.inf
 
 
-@numba.njit(cache=True, error_model="numpy")
-def sphere_triangle(p, D, r, smax, TRI, TN, t, out_n):
-    """First contact parameter s (or inf) of the sphere p + s*D against wall triangle t (TRI[t] the
-    9 coordinates, TN[t] the unit normal; indexed in place, since array views cost reference counting).
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _edge_contact(p0, p1, p2, D0, D1, D2, DD, r2, smax, best, A0, A1, A2, B0, B1, B2):
+    """Sphere against the capsule side of edge AB: (s, contact normal) when it comes before ``best``, else
+    (best, 0, 0, 0)."""
+    e0, e1, e2 = B0 - A0, B1 - A1, B2 - A2
+    m0, m1, m2 = p0 - A0, p1 - A1, p2 - A2
+    ee = _dot(e0, e1, e2, e0, e1, e2)
+    md = _dot(m0, m1, m2, e0, e1, e2)
+    nd = _dot(D0, D1, D2, e0, e1, e2)
+    qa = ee * DD - nd * nd
+    qb = ee * _dot(m0, m1, m2, D0, D1, D2) - md * nd
+    qc = ee * _dot(m0, m1, m2, m0, m1, m2) - md * md - r2 * ee
+    s = _first_approach_root(qa, qb, qc)
+    if s <= smax and s < best:
+        te = (md + s * nd) / ee
+        if 0.0 <= te <= 1.0:
+            c0 = p0 + s * D0 - A0 - te * e0
+            c1 = p1 + s * D1 - A1 - te * e1
+            c2 = p2 + s * D2 - A2 - te * e2
+            cl = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+            if cl > 0.0:
+                return s, c0 / cl, c1 / cl, c2 / cl
+    return best, 0.0, 0.0, 0.0
 
-    A contact counts only if the distance is decreasing (approach). out_n receives the contact normal
-    (from the touched point towards the centre, i.e. into the fluid).
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _vertex_contact(p0, p1, p2, D0, D1, D2, DD, r2, smax, best, A0, A1, A2):
+    """Sphere against vertex A: (s, contact normal) when it comes before ``best``, else (best, 0, 0, 0)."""
+    m0, m1, m2 = p0 - A0, p1 - A1, p2 - A2
+    qb = _dot(m0, m1, m2, D0, D1, D2)
+    qc = _dot(m0, m1, m2, m0, m1, m2) - r2
+    s = _first_approach_root(DD, qb, qc)
+    if s <= smax and s < best:
+        c0, c1, c2 = m0 + s * D0, m1 + s * D1, m2 + s * D2
+        cl = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        if cl > 0.0:
+            return s, c0 / cl, c1 / cl, c2 / cl
+    return best, 0.0, 0.0, 0.0
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def sphere_triangle(p0, p1, p2, D0, D1, D2, r, smax, a0, a1, a2, b0, b1, b2, c0, c1, c2, n0, n1, n2):
+    """First contact parameter s (or inf) of the sphere p + s*D against the wall triangle abc of unit normal n,
+    and the contact normal (from the touched point towards the centre, i.e. into the fluid; 0 where s is inf).
+    A contact counts only if the distance is decreasing (approach).
+
+    Plain numbers only: a kernel that takes arrays has their reference counts raised and lowered on each call,
+    with atomic operations on counters that all threads share. The sweep called it with five arrays for every
+    candidate triangle, and on OpenFOAM's motorBike tutorial those atomic operations were a third of the run's
+    samples (``perf``), the location 99.5 % of the push.
     """
     best = np.inf
-    dn = D[0] * TN[t, 0] + D[1] * TN[t, 1] + D[2] * TN[t, 2]
-    d0 = (p[0] - TRI[t, 0]) * TN[t, 0] + (p[1] - TRI[t, 1]) * TN[t, 1] + (p[2] - TRI[t, 2]) * TN[t, 2]
+    dn = D0 * n0 + D1 * n1 + D2 * n2
+    d0 = (p0 - a0) * n0 + (p1 - a1) * n1 + (p2 - a2) * n2
     d1 = d0 + smax * dn
     # the whole triangle lies in its plane: a segment staying farther than r from the plane misses it
     if (d0 > r and d1 > r) or (d0 < -r and d1 < -r):
-        return best
+        return best, 0.0, 0.0, 0.0
     # --- face interior, from the fluid side
     if dn < 0.0 and d0 >= 0.0:
         if d0 <= r:
@@ -56,13 +109,13 @@ def sphere_triangle(p, D, r, smax, TRI, TN, t, out_n):
         else:
             s = (r - d0) / dn
         if s <= smax:
-            q0 = p[0] + s * D[0] - d0 * TN[t, 0] - s * dn * TN[t, 0]
-            q1 = p[1] + s * D[1] - d0 * TN[t, 1] - s * dn * TN[t, 1]
-            q2 = p[2] + s * D[2] - d0 * TN[t, 2] - s * dn * TN[t, 2]
+            q0 = p0 + s * D0 - d0 * n0 - s * dn * n0
+            q1 = p1 + s * D1 - d0 * n1 - s * dn * n1
+            q2 = p2 + s * D2 - d0 * n2 - s * dn * n2
             # barycentric test in the plane
-            e10, e11, e12 = TRI[t, 3] - TRI[t, 0], TRI[t, 4] - TRI[t, 1], TRI[t, 5] - TRI[t, 2]
-            e20, e21, e22 = TRI[t, 6] - TRI[t, 0], TRI[t, 7] - TRI[t, 1], TRI[t, 8] - TRI[t, 2]
-            w0, w1, w2 = q0 - TRI[t, 0], q1 - TRI[t, 1], q2 - TRI[t, 2]
+            e10, e11, e12 = b0 - a0, b1 - a1, b2 - a2
+            e20, e21, e22 = c0 - a0, c1 - a1, c2 - a2
+            w0, w1, w2 = q0 - a0, q1 - a1, q2 - a2
             d11 = _dot(e10, e11, e12, e10, e11, e12)
             d12 = _dot(e10, e11, e12, e20, e21, e22)
             d22 = _dot(e20, e21, e22, e20, e21, e22)
@@ -70,85 +123,94 @@ def sphere_triangle(p, D, r, smax, TRI, TN, t, out_n):
             dw2 = _dot(w0, w1, w2, e20, e21, e22)
             den = d11 * d22 - d12 * d12
             if den > 0.0:
-                b1 = (d22 * dw1 - d12 * dw2) / den
-                b2 = (d11 * dw2 - d12 * dw1) / den
-                if b1 >= 0.0 and b2 >= 0.0 and b1 + b2 <= 1.0:
-                    out_n[0], out_n[1], out_n[2] = TN[t, 0], TN[t, 1], TN[t, 2]
-                    return s
-    DD = D[0] * D[0] + D[1] * D[1] + D[2] * D[2]
+                bb1 = (d22 * dw1 - d12 * dw2) / den
+                bb2 = (d11 * dw2 - d12 * dw1) / den
+                if bb1 >= 0.0 and bb2 >= 0.0 and bb1 + bb2 <= 1.0:
+                    return s, n0, n1, n2
+    DD = D0 * D0 + D1 * D1 + D2 * D2
     r2 = r * r
-    # --- edges (capsule side)
-    for k in range(3):
-        a = 3 * k
-        b = 3 * ((k + 1) % 3)
-        e0, e1, e2 = TRI[t, b] - TRI[t, a], TRI[t, b + 1] - TRI[t, a + 1], TRI[t, b + 2] - TRI[t, a + 2]
-        m0, m1, m2 = p[0] - TRI[t, a], p[1] - TRI[t, a + 1], p[2] - TRI[t, a + 2]
-        ee = _dot(e0, e1, e2, e0, e1, e2)
-        md = _dot(m0, m1, m2, e0, e1, e2)
-        nd = _dot(D[0], D[1], D[2], e0, e1, e2)
-        qa = ee * DD - nd * nd
-        qb = ee * _dot(m0, m1, m2, D[0], D[1], D[2]) - md * nd
-        qc = ee * _dot(m0, m1, m2, m0, m1, m2) - md * md - r2 * ee
-        s = _first_approach_root(qa, qb, qc)
-        if s <= smax and s < best:
-            te = (md + s * nd) / ee
-            if 0.0 <= te <= 1.0:
-                c0 = p[0] + s * D[0] - TRI[t, a] - te * e0
-                c1 = p[1] + s * D[1] - TRI[t, a + 1] - te * e1
-                c2 = p[2] + s * D[2] - TRI[t, a + 2] - te * e2
-                cl = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
-                if cl > 0.0:
-                    best = s
-                    out_n[0], out_n[1], out_n[2] = c0 / cl, c1 / cl, c2 / cl
-    # --- vertices
-    for k in range(3):
-        a = 3 * k
-        m0, m1, m2 = p[0] - TRI[t, a], p[1] - TRI[t, a + 1], p[2] - TRI[t, a + 2]
-        qb = _dot(m0, m1, m2, D[0], D[1], D[2])
-        qc = _dot(m0, m1, m2, m0, m1, m2) - r2
-        s = _first_approach_root(DD, qb, qc)
-        if s <= smax and s < best:
-            c0, c1, c2 = m0 + s * D[0], m1 + s * D[1], m2 + s * D[2]
-            cl = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
-            if cl > 0.0:
-                best = s
-                out_n[0], out_n[1], out_n[2] = c0 / cl, c1 / cl, c2 / cl
-    return best
+    o0 = o1 = o2 = 0.0
+    # --- edges (capsule side): ab, bc, ca, then the vertices a, b, c
+    s, m0, m1, m2 = _edge_contact(p0, p1, p2, D0, D1, D2, DD, r2, smax, best, a0, a1, a2, b0, b1, b2)
+    if s < best:
+        best, o0, o1, o2 = s, m0, m1, m2
+    s, m0, m1, m2 = _edge_contact(p0, p1, p2, D0, D1, D2, DD, r2, smax, best, b0, b1, b2, c0, c1, c2)
+    if s < best:
+        best, o0, o1, o2 = s, m0, m1, m2
+    s, m0, m1, m2 = _edge_contact(p0, p1, p2, D0, D1, D2, DD, r2, smax, best, c0, c1, c2, a0, a1, a2)
+    if s < best:
+        best, o0, o1, o2 = s, m0, m1, m2
+    s, m0, m1, m2 = _vertex_contact(p0, p1, p2, D0, D1, D2, DD, r2, smax, best, a0, a1, a2)
+    if s < best:
+        best, o0, o1, o2 = s, m0, m1, m2
+    s, m0, m1, m2 = _vertex_contact(p0, p1, p2, D0, D1, D2, DD, r2, smax, best, b0, b1, b2)
+    if s < best:
+        best, o0, o1, o2 = s, m0, m1, m2
+    s, m0, m1, m2 = _vertex_contact(p0, p1, p2, D0, D1, D2, DD, r2, smax, best, c0, c1, c2)
+    if s < best:
+        best, o0, o1, o2 = s, m0, m1, m2
+    return best, o0, o1, o2
 
 
 @numba.njit(cache=True, error_model="numpy")
-def sweep(p, D, r, smax, TRI, TN, tlo, thi, g_origin, g_inv_h, g_dims, g_start, g_items, out_n, tmp_n):
+def sweep(p, D, r, smax, TRI, TN, tlo, thi, g_origin, g_inv_h, g_dims, g_start, g_items, out_n):
     """Earliest wall contact of the sphere along p + s*D, s in [0, smax]: returns (s, tri) or (inf, -1)."""
-    lo = np.empty(3)
-    hi = np.empty(3)
-    for q in range(3):
-        a = p[q]
-        b = p[q] + smax * D[q]
-        lo[q] = min(a, b) - r
-        hi[q] = max(a, b) + r
-    i0 = min(max(int((lo[0] - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
-    j0 = min(max(int((lo[1] - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
-    k0 = min(max(int((lo[2] - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
-    i1 = min(max(int((hi[0] - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
-    j1 = min(max(int((hi[1] - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
-    k1 = min(max(int((hi[2] - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
+    # the segment's box grown by r, in plain numbers (two np.empty(3) were an allocation and a free each call)
+    p0, p1, p2, D0, D1, D2 = p[0], p[1], p[2], D[0], D[1], D[2]
+    lo0, hi0 = min(p0, p0 + smax * D0) - r, max(p0, p0 + smax * D0) + r
+    lo1, hi1 = min(p1, p1 + smax * D1) - r, max(p1, p1 + smax * D1) + r
+    lo2, hi2 = min(p2, p2 + smax * D2) - r, max(p2, p2 + smax * D2) + r
+    i0 = min(max(int((lo0 - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
+    j0 = min(max(int((lo1 - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
+    k0 = min(max(int((lo2 - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
+    i1 = min(max(int((hi0 - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
+    j1 = min(max(int((hi1 - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
+    k1 = min(max(int((hi2 - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
     best = np.inf
     btri = -1
     for i in range(i0, i1 + 1):
         for j in range(j0, j1 + 1):
             for k in range(k0, k1 + 1):
                 b = (i * g_dims[1] + j) * g_dims[2] + k
-                for q in range(g_start[b], g_start[b + 1]):
-                    t = g_items[q]
-                    if (tlo[t, 0] > hi[0] or thi[t, 0] < lo[0] or tlo[t, 1] > hi[1] or thi[t, 1] < lo[1]
-                            or tlo[t, 2] > hi[2] or thi[t, 2] < lo[2]):
-                        continue
-                    s = sphere_triangle(p, D, r, min(smax, best), TRI, TN, t, tmp_n)
-                    if s < best or (s == best and s < np.inf and t < btri):
-                        best = s
-                        btri = t
-                        out_n[0], out_n[1], out_n[2] = tmp_n[0], tmp_n[1], tmp_n[2]
+                qa, qb = g_start[b], g_start[b + 1]
+                pos, m = -1, 1
+                si0 = si1 = sj0 = sj1 = sk0 = sk1 = 0
+                if qb - qa == 1 and g_items[qa] < 0:  # a dense bin: its sub-bins that the box reaches
+                    pos = -1 - g_items[qa]
+                    m = g_items[pos]
+                    si0 = _sub_bin(lo0, g_origin[0], g_inv_h[0], i, m)
+                    si1 = _sub_bin(hi0, g_origin[0], g_inv_h[0], i, m)
+                    sj0 = _sub_bin(lo1, g_origin[1], g_inv_h[1], j, m)
+                    sj1 = _sub_bin(hi1, g_origin[1], g_inv_h[1], j, m)
+                    sk0 = _sub_bin(lo2, g_origin[2], g_inv_h[2], k, m)
+                    sk1 = _sub_bin(hi2, g_origin[2], g_inv_h[2], k, m)
+                for si in range(si0, si1 + 1):
+                    for sj in range(sj0, sj1 + 1):
+                        for sk in range(sk0, sk1 + 1):
+                            if pos >= 0:
+                                sb = pos + 1 + (si * m + sj) * m + sk
+                                qa, qb = g_items[sb], g_items[sb + 1]
+                            for q in range(qa, qb):
+                                t = g_items[q]
+                                if (tlo[t, 0] > hi0 or thi[t, 0] < lo0 or tlo[t, 1] > hi1 or thi[t, 1] < lo1
+                                        or tlo[t, 2] > hi2 or thi[t, 2] < lo2):
+                                    continue
+                                s, m0, m1, m2 = sphere_triangle(
+                                    p0, p1, p2, D0, D1, D2, r, min(smax, best), TRI[t, 0], TRI[t, 1], TRI[t, 2],
+                                    TRI[t, 3], TRI[t, 4], TRI[t, 5], TRI[t, 6], TRI[t, 7], TRI[t, 8],
+                                    TN[t, 0], TN[t, 1], TN[t, 2])
+                                if s < best or (s == best and s < np.inf and t < btri):
+                                    best = s
+                                    btri = t
+                                    out_n[0], out_n[1], out_n[2] = m0, m1, m2
     return best, btri
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _sub_bin(x, origin, inv_h, i, m):
+    """Sub-bin (0 .. m-1) along one axis of coarse bin i split m ways, at coordinate x: a monotone map of x, the
+    same for the triangles filled in (``refine_wall_grid``) and the boxes looked up."""
+    return min(max(int((x - origin) * (inv_h * m)) - i * m, 0), m - 1)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -173,11 +235,29 @@ def _box_near_wall(points, tets, e, rmax, tlo, thi, w_origin, w_inv_h, w_dims, w
         for j in range(j0, j1 + 1):
             for k in range(k0, k1 + 1):
                 b = (i * w_dims[1] + j) * w_dims[2] + k
-                for q in range(w_start[b], w_start[b + 1]):
-                    t = w_items[q]
-                    if not (tlo[t, 0] > hi0 or thi[t, 0] < lo0 or tlo[t, 1] > hi1 or thi[t, 1] < lo1
-                            or tlo[t, 2] > hi2 or thi[t, 2] < lo2):
-                        return True
+                qa, qb = w_start[b], w_start[b + 1]
+                pos, m = -1, 1
+                si0 = si1 = sj0 = sj1 = sk0 = sk1 = 0
+                if qb - qa == 1 and w_items[qa] < 0:  # a dense bin (refine_wall_grid)
+                    pos = -1 - w_items[qa]
+                    m = w_items[pos]
+                    si0 = _sub_bin(lo0, w_origin[0], w_inv_h[0], i, m)
+                    si1 = _sub_bin(hi0, w_origin[0], w_inv_h[0], i, m)
+                    sj0 = _sub_bin(lo1, w_origin[1], w_inv_h[1], j, m)
+                    sj1 = _sub_bin(hi1, w_origin[1], w_inv_h[1], j, m)
+                    sk0 = _sub_bin(lo2, w_origin[2], w_inv_h[2], k, m)
+                    sk1 = _sub_bin(hi2, w_origin[2], w_inv_h[2], k, m)
+                for si in range(si0, si1 + 1):
+                    for sj in range(sj0, sj1 + 1):
+                        for sk in range(sk0, sk1 + 1):
+                            if pos >= 0:
+                                sb = pos + 1 + (si * m + sj) * m + sk
+                                qa, qb = w_items[sb], w_items[sb + 1]
+                            for q in range(qa, qb):
+                                t = w_items[q]
+                                if not (tlo[t, 0] > hi0 or thi[t, 0] < lo0 or tlo[t, 1] > hi1 or thi[t, 1] < lo1
+                                        or tlo[t, 2] > hi2 or thi[t, 2] < lo2):
+                                    return True
     return False
 
 
@@ -227,6 +307,97 @@ def near_wall_flags(points, tets, rmax, wall_ids, tlo, thi, w_origin, w_inv_h, w
     return state == 2
 
 
+DENSE_BIN = 32      # a wall-grid bin listing more triangles than this gets a sub-grid
+SUB_BIN_ITEMS = 8   # ... of m^3 bins, m = (its count / this)^(1/3), 2 .. MAX_SPLIT
+MAX_SPLIT = 8
+
+
+@numba.njit(cache=True, error_model="numpy")
+def refine_wall_grid(start, items, tlo, thi, origin, inv_h, dims, dense, per_sub, max_split):
+    """(start, items) of the wall grid with every bin of more than ``dense`` triangles split into a sub-grid
+    (module docstring): the coarse bins' lists first, then one block per dense bin, [m, m^3 + 1 offsets,
+    the sub-bins' items]."""
+    nb = dims[0] * dims[1] * dims[2]
+    split = np.zeros(nb, dtype=np.int64)
+    size = 0  # the coarse lists
+    for b in range(nb):
+        c = start[b + 1] - start[b]
+        if c > dense:
+            side = (c / per_sub) ** (1.0 / 3.0)
+            split[b] = min(max(int(side) + (int(side) < side), 2), max_split)  # ceil
+            size += 1
+        else:
+            size += c
+    total = size
+    out = np.empty(0, dtype=np.int64)
+    out_start = np.empty(nb + 1, dtype=np.int64)
+    q = 0  # the next free slot of the coarse lists
+    pos = size  # where the next dense bin's block begins
+    for it in range(2):
+        if it == 1:
+            out = np.empty(total, dtype=np.int64)
+        for b in range(nb):
+            m = split[b]
+            if it == 1:
+                out_start[b] = q
+                if m == 0:
+                    for e in range(start[b], start[b + 1]):
+                        out[q] = items[e]
+                        q += 1
+                    continue
+                out[q] = -1 - pos
+                q += 1
+                out[pos] = m
+            elif m == 0:
+                continue
+            i = b // (dims[1] * dims[2])
+            j = (b // dims[2]) % dims[1]
+            k = b % dims[2]
+            counts = np.zeros(m * m * m, dtype=np.int64)
+            for e in range(start[b], start[b + 1]):
+                t = items[e]
+                i0 = _sub_bin(tlo[t, 0], origin[0], inv_h[0], i, m)
+                i1 = _sub_bin(thi[t, 0], origin[0], inv_h[0], i, m)
+                j0 = _sub_bin(tlo[t, 1], origin[1], inv_h[1], j, m)
+                j1 = _sub_bin(thi[t, 1], origin[1], inv_h[1], j, m)
+                k0 = _sub_bin(tlo[t, 2], origin[2], inv_h[2], k, m)
+                k1 = _sub_bin(thi[t, 2], origin[2], inv_h[2], k, m)
+                for si in range(i0, i1 + 1):
+                    for sj in range(j0, j1 + 1):
+                        for sk in range(k0, k1 + 1):
+                            counts[(si * m + sj) * m + sk] += 1
+            if it == 0:
+                total += 1 + m * m * m + 1
+                for sb in range(m * m * m):  # (not counts.sum(): numba's array math, imported by every run)
+                    total += counts[sb]
+                continue
+            offsets = pos + 1
+            at = offsets + m * m * m + 1
+            for sb in range(m * m * m):
+                out[offsets + sb] = at
+                at += counts[sb]
+            out[offsets + m * m * m] = at
+            for sb in range(m * m * m):
+                counts[sb] = out[offsets + sb]  # now the next free slot of each sub-bin
+            for e in range(start[b], start[b + 1]):
+                t = items[e]
+                i0 = _sub_bin(tlo[t, 0], origin[0], inv_h[0], i, m)
+                i1 = _sub_bin(thi[t, 0], origin[0], inv_h[0], i, m)
+                j0 = _sub_bin(tlo[t, 1], origin[1], inv_h[1], j, m)
+                j1 = _sub_bin(thi[t, 1], origin[1], inv_h[1], j, m)
+                k0 = _sub_bin(tlo[t, 2], origin[2], inv_h[2], k, m)
+                k1 = _sub_bin(thi[t, 2], origin[2], inv_h[2], k, m)
+                for si in range(i0, i1 + 1):
+                    for sj in range(j0, j1 + 1):
+                        for sk in range(k0, k1 + 1):
+                            sb = (si * m + sj) * m + sk
+                            out[counts[sb]] = t
+                            counts[sb] += 1
+            pos = at
+    out_start[nb] = q
+    return out_start, out
+
+
 class WallIndex:
     """Wall triangles (coordinates, unit normals into the fluid, boxes) and their grid."""
 
@@ -250,7 +421,10 @@ class WallIndex:
         n = max(len(ids), 1)
         self.grid = Grid.build(self.tlo[self.ids], self.thi[self.ids], domain_lo, domain_hi, 4 * n)
         # grid items are indices into ids: map them to triangle ids
-        self.grid.items = self.ids[self.grid.items] if len(self.ids) else self.grid.items
+        self.grid.items = self.ids[self.grid.items] if len(self.ids) else self.grid.items.astype(np.int64)
+        g = self.grid
+        g.start, g.items = refine_wall_grid(g.start, g.items, self.tlo, self.thi, g.origin, g.inv_h, g.dims,
+                                            DENSE_BIN, SUB_BIN_ITEMS, MAX_SPLIT)
         self._flags = {}
 
     def near_wall(self, points, tets, rmax, tet_grid):

@@ -529,7 +529,7 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                 sc = np.inf
                 if haswall and near:
                     sc, tri = sweep(xs, Dl, r, s, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start,
-                                    wg_items, nrm, tmpn)
+                                    wg_items, nrm)
                 if sc <= s:
                     kc, _, _, _ = walk(F, nbr, near_wall, kl, xs, Dl, sc, lam, dl)
                     if nc >= maxbounce:
