@@ -452,6 +452,8 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
             f = 1.0
             ctri = -1
             slid = False
+            nslide = 0  # slides in this step; fn: the wall normal of the first
+            fn0 = fn1 = fn2 = 0.0
             nleg = 0
             have_lam = interp == 0
             while True:
@@ -542,6 +544,27 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                         if rn < 0.0:
                             for q in range(3):
                                 Dl[q] -= rn * nrm[q]
+                        if nslide == 0:
+                            fn0, fn1, fn2 = nrm[0], nrm[1], nrm[2]
+                        else:
+                            # Along this wall the rest may run back into the step's first wall or its last one: a
+                            # groove between walls pressed into by the flow.  Sliding along each wall in turn then
+                            # bounced between them up to the 1000-leg limit in every step (OpenFOAM's motorBike
+                            # tutorial: two grains in a crevice of the bike, 1.4 million cycles a step, 99 % of
+                            # the run).  The second wall: slide along the crease where the two walls meet (it
+                            # keeps to both); a third: the grain is wedged, and the rest of the step is spent there.
+                            tiny = -1e-9 * math.sqrt(Dl[0] * Dl[0] + Dl[1] * Dl[1] + Dl[2] * Dl[2])
+                            into = Dl[0] * fn0 + Dl[1] * fn1 + Dl[2] * fn2 < tiny
+                            if nslide > 1:
+                                into = into or Dl[0] * slide_n[0] + Dl[1] * slide_n[1] + Dl[2] * slide_n[2] < tiny
+                            if into:
+                                e0 = fn1 * nrm[2] - fn2 * nrm[1]
+                                e1 = fn2 * nrm[0] - fn0 * nrm[2]
+                                e2 = fn0 * nrm[1] - fn1 * nrm[0]
+                                ee = e0 * e0 + e1 * e1 + e2 * e2
+                                de = (Dl[0] * e0 + Dl[1] * e1 + Dl[2] * e2) / ee if nslide == 1 and ee > 1e-12 else 0.0
+                                Dl[0], Dl[1], Dl[2] = de * e0, de * e1, de * e2
+                        nslide += 1
                         s_tot = s_tot + sc * (1.0 - s_tot)
                         kl = _nudge(F, nbr, near_wall, kc, xs, nrm, r, tetL[kc], lam, dl, tmp3)
                         slide_n[0], slide_n[1], slide_n[2] = nrm[0], nrm[1], nrm[2]
@@ -645,6 +668,10 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                     if vn_ < 0.0:
                         for q in range(3):
                             v[q] -= vn_ * slide_n[q]
+                    if nslide > 1:  # in a groove: nor into its first wall
+                        vn_ = v[0] * fn0 + v[1] * fn1 + v[2] * fn2
+                        if vn_ < 0.0:
+                            v[0], v[1], v[2] = v[0] - vn_ * fn0, v[1] - vn_ * fn1, v[2] - vn_ * fn2
                 if has_spin:
                     _spin_update(om, wf, dt, taur, R, refl_sign, tmp3)
                 if therm or disp > 0:

@@ -134,7 +134,13 @@ def test_dispersion_off_gives_the_old_trajectories():
     exp/pow/expm1 code by CPU feature, so on an AMD EPYC (2026-12-17) the same code ended 125 of 300 positions
     up to 2.9e-16 m away (velocities 1.6e-13 m/s, times 7.8e-16 s) with the same steps, fates and impacts.  The
     tolerances are ~1000x that; any change of the arithmetic that dispersion-off must not make (an extra
-    random or force term) moves the steps and the end states by far more."""
+    random or force term) moves the steps and the end states by far more.
+
+    One deliberate change since (2026-12-17, the groove rule of tracking/push.py): particles 4, 28 and 172 of
+    "a2" slide out along the edge where the -y and +z walls meet, and the slide no longer leaves them a velocity
+    into the first of the two walls (0.39 m/s into +z before). Their end velocities and times in the file are
+    those of the new rule (times 4e-6 to 1e-4 s earlier); their steps, fates and positions, and every other
+    particle, are as written by 32e990f."""
     import tracking
     import tracking.meshgen  # noqa: F401
 

@@ -224,3 +224,34 @@ def test_near_wall_flags_found_from_the_walls_are_the_brute_force_ones(rmax):
     want = overlap.any(axis=1)
     assert 0 < want.sum() < len(want) or rmax == 0.2
     assert np.array_equal(got, want)
+
+
+def groove(angle_deg=30.0):
+    """A box sheared so that its -x face leans over the floor: along z, a groove of angle_deg between the floor
+    (y = 0) and that face (through x = y cot(angle)); every side a wall."""
+    c = 1.0 / np.tan(np.radians(angle_deg))
+    return still(meshgen.mixed_block((6, 4, 6), meshgen.box_kinds(6), lambda u, v, w: (u + c * v, v, 2.0 * w)))
+
+
+@pytest.mark.parametrize("angle_deg", [3.0, 10.0, 30.0, 60.0])
+def test_a_grain_pressed_into_a_groove_slides_along_its_crease(angle_deg):
+    """Gravity into a groove of 3 to 60 degrees, and 2 m/s2 along it. The walls are frictionless (e_t = 1) and
+    their normals have no z part, so z(t) = z0 + g_z t^2 / 2 exactly (g_z buoyant: (1 - 1.2/2500) 2 m/s2), and
+    the grain ends in the groove touching both walls, r / sin(angle / 2) from the crease. Steps of 1 ms: a contact
+    is found on the step's straight chord, ~a dt^2 / 8 off the parabola. Sliding along each wall in turn, the
+    rest of a step bounced between the two, losing a factor cos(angle) of its part into the walls per leg: in the
+    3-degree groove that ran into the 1000-leg limit of every step, and the wedged grain stayed where it was
+    (z 0.303 m instead of 0.550 m; the motorBike tutorial's crevices). It now slides along the crease
+    (tracking/push.py)."""
+    half = np.radians(angle_deg / 2)
+    bisector = np.array([np.cos(half), np.sin(half), 0.0])
+    g = np.array([0.0, 0.0, 2.0]) - 9.81 * bisector
+    d, t_end, z0, gz = 1e-3, 0.5, 0.3, 2.0 * (1.0 - 1.2 / 2500.0)
+    tr = Tracker(groove(angle_deg), patch_types=ALL_WALLS, drag=None, gravity=tuple(g),
+                 default_wall_model=Restitution(0.3, 1.0), max_time=t_end, max_step=1e-3)
+    res = tr.run([0.02 * bisector + [0.0, 0.0, z0]], d, 2500.0, velocities=[[0.0, 0.0, 0.0]])
+    assert res.counts["active"] == 1 and len(res.impacts) >= 20  # then it slides (max_bounces)
+    assert res.position[0, 2] == pytest.approx(z0 + 0.5 * gz * t_end**2, abs=1e-5)
+    assert res.velocity[0, 2] == pytest.approx(gz * t_end, rel=1e-9)
+    assert np.linalg.norm(res.position[0, :2]) == pytest.approx(0.5 * d / np.sin(half), rel=1e-2)
+    assert res.steps[0] == pytest.approx(500, abs=30)
