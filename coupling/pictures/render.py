@@ -44,7 +44,7 @@ from .mapdata import (
     thin_axis,
 )
 from .overview import MAIN_VIEW_CENTRE, MAIN_VIEW_WIDTH, add_overview, outside_note
-from .patches import speck_patches
+from .patches import SPECK_PX, speck_patches
 from .view import choose_view
 
 NO_DEPOSIT = "#d9d9d9"       # light grey: wall faces where the field is zero
@@ -58,6 +58,8 @@ BAND_PIXELS = 12             # 2-D: width of the wall band in the picture
 # it readable (VTK's default, all diffuse, shaded squareBendHot's outer leg wall dark grey under dark patches)
 WALL_LIGHT = {True: {"ambient": 0.35, "diffuse": 0.65}, False: {}}
 # fields that are per unit area: a patch shows their area-weighted mean (counts and masses are not drawn in patches)
+MAX_DOTS = 200   # a sparse deposit with at most this many faces in view: a dot on each (``_patched``)
+DOT_PX = 11.0
 PER_AREA_FIELDS = ("stuck_mass_per_area", "deposition_flux", "impacts_per_area", "impact_rate_per_area")
 
 
@@ -272,9 +274,10 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     direction, up = _view(dep, axis, flow, in_focus)
     plane = [i for i in range(3) if i != axis]  # a 2-D section's band lies on its lower plane: test in-plane
     outside = positive & ~np.all((shown[:, plane] >= focus[plane, 0]) & (shown[:, plane] <= focus[plane, 1]), axis=1)
+    dots = None
     if axis < 0 and field in PER_AREA_FIELDS and positive.any():
-        values, positive = _patched(wall, values, positive, focus, outside, shown, normals, areas / factor**2,
-                                    flow, direction, up, window_size, unit, notes)
+        values, positive, dots = _patched(wall, values, positive, focus, outside, shown, normals, areas / factor**2,
+                                          flow, direction, up, window_size, unit, notes)
     whole = wall
     if not np.allclose(focus, np.array(wall.bounds).reshape(3, 2)):
         # walls outside the box would come between the camera and the deposit, or fill the picture's edges
@@ -299,6 +302,10 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
         plotter.add_mesh(wall, scalars="value", cmap=_colormap(), clim=clim, log_scale=log_scale,
                          nan_color=NO_DEPOSIT, show_scalar_bar=False, lighting=axis < 0, culling=culling,
                          **WALL_LIGHT[axis < 0])
+        if dots is not None:
+            plotter.add_points(pv.PolyData(dots[0]), scalars=dots[1], cmap=_colormap(), clim=clim,
+                               log_scale=log_scale, render_points_as_spheres=True, point_size=DOT_PX,
+                               show_scalar_bar=False)
         bar = plotter.add_scalar_bar(title=" ", vertical=False, position_x=0.42, position_y=0.05, width=0.54,
                                      height=0.06, n_labels=n_labels, fmt=fmt, color="black", label_font_size=14)
         bar.SetTextPositionToPrecedeScalarBar()  # tick labels under the bar; its title is a text above it
@@ -346,20 +353,31 @@ def _patched(wall, values, positive, focus, outside, shown, normals, areas, flow
              notes):
     """3-D: a sparse deposit drawn in patches instead of specks (``patches``), at the scale the camera will
     have (the corners ``render_map`` fits: the focus box, its axes and the flow arrow); updates the wall's
-    'value' array and the notes. Returns (values, positive), as drawn."""
+    'value' array and the notes. Returns (values, positive, dots), as drawn: ``dots`` (points, values) or None.
+
+    Where at most MAX_DOTS faces in view have a deposit, each gets a dot DOT_PX wide instead, coloured by its own
+    value, lifted off the wall by its radius, and the faces keep their values: on a body of fine faces a patch
+    holds only the few faces that face its way (OpenFOAM's motorBike tutorial's 14 grains on the bike were a few
+    specks), and a patch's mean beside the dot's own value would read as a second, lighter deposit."""
     corners, _ = _fit_corners(focus, flow, up)
     width = MAIN_VIEW_WIDTH if outside.any() else 0.85
     height = _fit_height(corners, direction, up, False, window_size[0] / window_size[1], width)
     inside = ~np.any((shown < focus[:, 0] - 1e-9) | (shown > focus[:, 1] + 1e-9), axis=1)
-    patched = speck_patches(shown[inside], normals[inside], areas[inside], values[inside], window_size[1] / height)
+    px = window_size[1] / height  # pixels per display length unit
+    patched = speck_patches(shown[inside], normals[inside], areas[inside], values[inside], px)
     if patched is None:
-        return values, positive
+        return values, positive, None
+    own = inside & positive
+    if own.sum() <= MAX_DOTS:
+        notes.append(f"sparse deposit: a dot on each of the {int(own.sum()):,} faces with a deposit "
+                     f"(faces under {SPECK_PX:.0f} pixels wide)")
+        return values, positive, (shown[own] + normals[own] * (0.5 * DOT_PX / px), values[own])
     values = np.full(len(values), np.nan)
     values[inside], side = patched
     positive = np.isfinite(values) & (values > 0)
     wall.cell_data["value"] = values  # the whole wall's faces, before the zoom cuts it
     notes.append(f"sparse deposit: each face shows the mean over its {side:.2g} {unit} patch of wall")
-    return values, positive
+    return values, positive, None
 
 
 def _plotter(pv, off_screen: bool, window_size):

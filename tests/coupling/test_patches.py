@@ -72,3 +72,42 @@ def test_a_long_duct_with_a_few_stuck_particles_is_drawn_in_patches(tmp_path, mo
     render.render_map(dep, tmp_path / "map.png", boundary=boundary)
     assert used and used[0] is not None
     assert colours_in(tmp_path / "map.png") > 50
+
+
+def test_a_few_grains_on_a_body_of_fine_faces_get_a_dot_each(tmp_path, monkeypatch):
+    """A ball of ~25 000 faces (~8 mm) seen whole with 12 faces of deposit on its upstream side: the patches
+    hold only the faces that face their way, and the deposit was a few dark specks (OpenFOAM's motorBike
+    tutorial, 14 grains on the bike). Each such face gets a dot DOT_PX wide in its own colour instead, lifted off
+    the wall by the dot's radius, and keeps its value; the picture then shows the deposit's colour."""
+    import pyvista as pv
+    from matplotlib.image import imread
+
+    import coupling.pictures.render as render
+
+    from .test_pictures import make_map
+
+    ball = pv.Sphere(radius=0.2, theta_resolution=160, phi_resolution=80).triangulate()
+    polys = ball.faces.reshape(-1, 4)[:, 1:]
+    centres = np.asarray(ball.cell_centers().points)
+    deposit = np.zeros(len(polys))
+    upstream = np.flatnonzero((centres[:, 0] < -0.15) & (np.abs(centres[:, 2]) < 0.1))
+    deposit[np.random.default_rng(4).choice(upstream, 12, replace=False)] = 1e-6
+    dep = make_map(ball.points, polys, deposit)
+    dep.field_data["thin_axis"] = np.array([-1])
+    seen = []
+    real = render._patched
+    monkeypatch.setattr(render, "_patched", lambda *a: seen.append(real(*a)) or seen[-1])
+
+    def deposit_pixels(png):  # the one deposit colour (the colour bar's top), above the colour bar
+        image = imread(png)[..., :3]
+        top = np.array(render._colormap()(1.0)[:3])
+        return int((np.abs(image[: int(0.75 * len(image))] - top).max(axis=2) < 0.12).sum())
+
+    render.render_map(dep, tmp_path / "dots.png")
+    points, values = seen[0][2]
+    assert len(values) == 12 and np.all(values == 1e-6)
+    lift = np.linalg.norm(points - centres[deposit > 0] / 1e-3, axis=1)  # display units: mm
+    assert np.ptp(lift) < 1e-6 * lift.max() and lift.max() > 0
+    monkeypatch.setattr(render, "MAX_DOTS", 0)
+    render.render_map(dep, tmp_path / "patches.png")
+    assert deposit_pixels(tmp_path / "dots.png") > 3 * max(deposit_pixels(tmp_path / "patches.png"), 10)
