@@ -423,8 +423,9 @@ class WallIndex:
         # grid items are indices into ids: map them to triangle ids
         self.grid.items = self.ids[self.grid.items] if len(self.ids) else self.grid.items.astype(np.int64)
         g = self.grid
-        g.start, g.items = refine_wall_grid(g.start, g.items, self.tlo, self.thi, g.origin, g.inv_h, g.dims,
-                                            DENSE_BIN, SUB_BIN_ITEMS, MAX_SPLIT)
+        if len(g.start) > 1 and np.diff(g.start).max() > DENSE_BIN:  # (else not even the kernel is loaded: ~20 ms)
+            g.start, g.items = refine_wall_grid(g.start, g.items, self.tlo, self.thi, g.origin, g.inv_h, g.dims,
+                                                DENSE_BIN, SUB_BIN_ITEMS, MAX_SPLIT)
         self._flags = {}
 
     def near_wall(self, points, tets, rmax, tet_grid):
