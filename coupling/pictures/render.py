@@ -102,6 +102,15 @@ def rebounds_note(field: str, dep) -> str | None:
             f"`bouncestick show RESULTS --field impacts` maps them")
 
 
+def zoom_note(dep, field: str) -> str:
+    """The note under a map zoomed on every face with a deposit (or where ``field`` is not zero)."""
+    if field not in DEPOSIT_FIELDS:
+        return "zoomed on the faces where it is not zero (all in view); walls beyond are cut away"
+    stuck = particle_counts(dep)[1]
+    held = "the one stuck particle" if stuck == 1 else f"all {stuck:,} stuck particles"
+    return f"zoomed on the deposit ({held} in view); walls beyond are cut away"
+
+
 def _band_width(dep, axis: int, window_size) -> float:
     """2-D: the band width [m] that is BAND_PIXELS wide once the section fills the picture as ``_fit_camera``
     fits it (height 62 % of the picture plus room for the flow arrow, width 85 %)."""
@@ -289,9 +298,7 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
             notes.append(f"zoomed on 95 % of {'the deposit' if deposit else 'it'}; walls beyond are cut away")
             notes.append(outside_note(dep, outside, shown, unit, deposit))
         else:
-            notes.append(f"zoomed on the deposit (all {particle_counts(dep)[1]:,} stuck particles in view); walls "
-                         "beyond are cut away" if field in DEPOSIT_FIELDS else
-                         "zoomed on the faces where it is not zero (all in view); walls beyond are cut away")
+            notes.append(zoom_note(dep, field))
 
     plotter = _plotter(pv, path is not None, window_size)
     # 3-D: faces seen from behind are culled, so the camera sees into a duct through its near walls

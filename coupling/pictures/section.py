@@ -26,7 +26,6 @@ from .mapdata import (
     field_values,
     flow_direction,
     length_unit,
-    particle_counts,
     polygons,
     thin_axis,
 )
@@ -50,6 +49,8 @@ def draw_section(dep, path, field: str = "stuck_mass_per_area", log: bool | None
     kr, ku = int(np.argmax(np.abs(right))), int(np.argmax(np.abs(up)))
     if abs(right[kr]) < 1.0 - 1e-9 or abs(up[ku]) < 1.0 - 1e-9:
         return None  # the section is turned with its flow: VTK's camera draws that
+    if up[ku] < 0:  # seen from the thin axis's other side, the same section with its up-axis growing upward:
+        up = -up    # the flow along x in an x-z section (thin y, rhoSimpleFoam's aerofoilNACA0012) put z downward
     values = field_values(dep, field)
     size_m = float(np.ptp(np.asarray(dep.points, float), axis=0).max())
     unit, factor = length_unit(size_m)
@@ -65,9 +66,7 @@ def draw_section(dep, path, field: str = "stuck_mass_per_area", log: bool | None
     areas = face_geometry(dep)[2]
     focus = R._focus_box(wall, np.where(positive, values, 0.0) * areas, every_deposit=True)
     if not np.allclose(focus, np.array(wall.bounds).reshape(3, 2)):
-        notes.append(f"zoomed on the deposit (all {particle_counts(dep)[1]:,} stuck particles in view); walls "
-                     "beyond are cut away" if field in DEPOSIT_FIELDS else
-                     "zoomed on the faces where it is not zero (all in view); walls beyond are cut away")
+        notes.append(R.zoom_note(dep, field))
     axis_box, counts = R._axis_box(focus)
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -195,7 +194,7 @@ def _axes(ax, box, counts, kr, ku, flip_x, flip_y, unit, size) -> None:
 def _formatter():
     from matplotlib.ticker import FuncFormatter
 
-    return FuncFormatter(lambda v, _: f"{v:.4g}".replace("-", "\u2212"))
+    return FuncFormatter(lambda v, _: f"{v + 0.0:.4g}".replace("-", "\u2212"))  # (+ 0.0: -0.0 read "-0")
 
 
 def _flow_arrow(fig, box, flow2, window_size) -> None:

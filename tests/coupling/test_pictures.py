@@ -705,3 +705,23 @@ def test_a_deposit_left_to_the_overview_does_not_choose_the_camera(tmp_path, mon
     monkeypatch.setattr(R, "_view", lambda *a: seen.append(_view(*a)[0]) or _view(*a))
     assert render_map(dep, tmp_path / "map.png") == tmp_path / "map.png"
     assert np.allclose(seen[0], direction)
+
+
+def test_a_section_normal_to_y_is_drawn_with_z_growing_upward(tmp_path, monkeypatch):
+    """A 2-D case one cell thick in y with the flow along x (OpenFOAM's rhoSimpleFoam aerofoilNACA0012): looked at
+    along +y with x to the right, z grew downward on the picture ("-0.06" at the top). The section is the same
+    seen from either side, so it is drawn from the side where z grows upward; and a zero tick reads "0", not
+    "-0"."""
+    import coupling.pictures.section as S
+
+    dep = cylinder(n_theta=72, n_z=2, length=1e-3, thin=2)
+    p = np.asarray(dep.points)
+    dep.points = np.column_stack([p[:, 0], -p[:, 2], p[:, 1]])  # turned 90 degrees about x: thin y, the section x-z
+    dep.field_data["thin_axis"] = np.array([1])
+    seen = {}
+    real = S._axes
+    monkeypatch.setattr(S, "_axes", lambda ax, box, counts, kr, ku, fx, fy, *a: seen.update(axes=(kr, ku, fx, fy))
+                        or real(ax, box, counts, kr, ku, fx, fy, *a))
+    assert S.draw_section(dep, tmp_path / "section.png") == tmp_path / "section.png"
+    assert seen["axes"] == (0, 2, False, False)  # x to the right, z up, neither reversed
+    assert S._formatter()(-0.0, None) == "0" and S._formatter()(-0.025, None) == "\u22120.025"
