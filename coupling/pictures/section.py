@@ -33,6 +33,7 @@ from .mapdata import (
 DPI = 100
 # the layout, in pixels: the section between the colour bar and notes below and the title and flow arrow above
 BOTTOM, LEFT, TOP = 180, 90, 100
+MAX_FILL = 2.5  # a zoom box grows at most this many times along its short side to fill the frame (fill_frame)
 BAR = (0.52, 50, 0.44, 22)  # colour bar: left (fraction), bottom (px), width (fraction), height (px)
 
 
@@ -64,20 +65,23 @@ def draw_section(dep, path, field: str = "stuck_mass_per_area", log: bool | None
     wall = SimpleNamespace(points=flat, faces=np.column_stack([np.full(n, 4), np.arange(4 * n).reshape(-1, 4)]).ravel(),
                            bounds=tuple(np.column_stack([flat.min(axis=0), flat.max(axis=0)]).ravel()))
     areas = face_geometry(dep)[2]
+    w, h = window_size
+    rise = 0.1 * w * abs(flow @ up) if flow is not None else 0.0  # the arrow's own height on the picture
+    frame = (LEFT / w, BOTTOM / h, 1.0 - (LEFT + 0.05 * w) / w, 1.0 - (BOTTOM + TOP + rise) / h)
+    bounds = np.array(wall.bounds).reshape(3, 2)
     focus = R._focus_box(wall, np.where(positive, values, 0.0) * areas, every_deposit=True)
-    if not np.allclose(focus, np.array(wall.bounds).reshape(3, 2)):
+    if not np.allclose(focus, bounds):
         notes.append(R.zoom_note(dep, field))
+        focus = fill_frame(focus, bounds, kr, ku, frame[2] * w / (frame[3] * h))
     axis_box, counts = R._axis_box(focus)
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.collections import PolyCollection
     from matplotlib.figure import Figure
 
-    w, h = window_size
     fig = Figure(figsize=(w / DPI, h / DPI), dpi=DPI, facecolor="white")
     FigureCanvasAgg(fig)
-    rise = 0.1 * w * abs(flow @ up) if flow is not None else 0.0  # the arrow's own height on the picture
-    ax = fig.add_axes((LEFT / w, BOTTOM / h, 1.0 - (LEFT + 0.05 * w) / w, 1.0 - (BOTTOM + TOP + rise) / h))
+    ax = fig.add_axes(frame)
     ax.set_facecolor("white")
     _add_fill(ax, boundary, axis, factor, (kr, ku))
     colours, scale = face_colours(values, positive, log)
@@ -90,6 +94,24 @@ def draw_section(dep, path, field: str = "stuck_mass_per_area", log: bool | None
     else:
         notes.append("flow direction not in the map")
     return finish(fig, path, dep, field, positive, scale, notes, title)
+
+
+def fill_frame(focus: np.ndarray, bounds: np.ndarray, kr: int, ku: int, aspect: float) -> np.ndarray:
+    """A zoom box (3, 2) grown along its shorter picture axis (kr across, ku up) toward the frame's shape (width /
+    height = ``aspect``), by at most MAX_FILL times, as far as the walls' ``bounds`` reach, centred where they
+    allow: drawn at equal scales, a box narrower than the picture left it mostly empty (the aerofoilNACA0012
+    tutorial's leading edge, zoomed on, took a fifth of the picture's width). The cap keeps a thick body's zoom
+    from turning into a view of its solid inside (airFoil2D's leading edge, 4 m of a 35 m chord)."""
+    box = np.array(focus, float)
+    width, height = np.ptp(box[kr]), np.ptp(box[ku])
+    k, want = (kr, aspect * height) if width < aspect * height else (ku, width / aspect)
+    lo, hi = bounds[k]
+    want = min(want, hi - lo, MAX_FILL * np.ptp(box[k]))
+    if want > np.ptp(box[k]):
+        middle = 0.5 * (box[k, 0] + box[k, 1])
+        start = min(max(middle - 0.5 * want, lo), hi - want)
+        box[k] = (start, start + want)
+    return box
 
 
 def face_colours(values: np.ndarray, positive: np.ndarray, log: bool | None):

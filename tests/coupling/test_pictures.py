@@ -725,3 +725,22 @@ def test_a_section_normal_to_y_is_drawn_with_z_growing_upward(tmp_path, monkeypa
     assert S.draw_section(dep, tmp_path / "section.png") == tmp_path / "section.png"
     assert seen["axes"] == (0, 2, False, False)  # x to the right, z up, neither reversed
     assert S._formatter()(-0.0, None) == "0" and S._formatter()(-0.025, None) == "\u22120.025"
+
+
+def test_a_narrow_section_zoom_grows_toward_the_frame_within_the_walls():
+    """fill_frame: a zoom box narrower than the picture's frame widens (at most MAX_FILL times), centred on itself
+    where the walls allow, else against their end; a wide one grows in height; a box already of the frame's shape,
+    or the walls' whole width, stays."""
+    from coupling.pictures.section import MAX_FILL, fill_frame
+
+    walls = np.array([[-1.7, 4.0], [-0.1, 0.0], [-2.0, 2.0]])  # the aerofoilNACA0012 tutorial, thin y
+    lead = np.array([[-0.02, 0.06], [-0.1, 0.0], [-0.07, 0.07]])  # its leading edge: 0.08 wide, 0.14 tall
+    grown = fill_frame(lead, walls, 0, 2, aspect=3.0)
+    assert np.ptp(grown[0]) == pytest.approx(MAX_FILL * 0.08) and 0.5 * grown[0].sum() == pytest.approx(0.02)
+    assert np.array_equal(grown[1:], lead[1:])
+    assert np.ptp(fill_frame(lead, walls, 0, 2, aspect=1.0)[0]) == pytest.approx(0.14)  # to the frame's shape
+    at_end = fill_frame(np.array([[-1.7, -1.62], [-0.1, 0.0], [-0.07, 0.07]]), walls, 0, 2, aspect=3.0)
+    assert at_end[0, 0] == -1.7 and np.ptp(at_end[0]) == pytest.approx(MAX_FILL * 0.08)
+    wide = fill_frame(np.array([[0.0, 3.0], [-0.1, 0.0], [-0.1, 0.1]]), walls, 0, 2, aspect=3.0)
+    assert np.ptp(wide[2]) == pytest.approx(MAX_FILL * 0.2) and np.array_equal(wide[0], [0.0, 3.0])
+    assert np.array_equal(fill_frame(walls, walls, 0, 2, aspect=3.0), walls)
