@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Compute six OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
+# Compute seven OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
 #
-#   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|all]
-#                                                                                              (default: all)
+#   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|
+#                                           aerofoilNACA0012|all]                              (default: all)
 #   cases/openfoam_tutorials/make_flows.sh motorBike      # not in 'all': ~15 min
 #
 # For each case: copy incompressible/simpleFoam/<name> (squareBendHot: compressible/rhoSimpleFoam/squareBend)
@@ -24,6 +24,9 @@
 #               tripled its time; nothing here reads them); stops on residualControl after ~156 iterations (~1 min)
 #   cyclone   : lagrangian/MPPICFoam/cyclone's mesh (blockMesh + snappyHexMesh, as its Allrun) with a steady
 #               single-phase simpleFoam flow instead of MPPICFoam (cyclone_flow.sh), 1500 iterations (~2.5 min)
+#   aerofoilNACA0012: compressible/rhoSimpleFoam/aerofoilNACA0012 as its Allrun (blockMesh, transformPoints, extrudeMesh;
+#               16 000 hexahedra one cell thick in y), rhoSimpleFoam -noFunctionObjects: 250 m/s (Mach 0.73), stops on
+#               residualControl after ~670 iterations (~35 s)
 #   motorBike : as its Allrun (surfaceFeatureExtract, blockMesh, snappyHexMesh with layers, potentialFoam -writephi
 #               for the initial field, simpleFoam k-omega SST to endTime 500), but serial: 353 525 cells, ~4 min of
 #               meshing and ~11 min of simpleFoam (MOTORBIKE_END_TIME to change it)
@@ -76,6 +79,11 @@ run_case() {  # name endTime write_all [mesh] [tutorial folder] [solver and its 
         checkMesh > log.checkMesh 2>&1 || true  # (it fails the mesh on 14 highly skewed faces only)
         rm -rf 0 && cp -r 0.orig 0
         potentialFoam -writephi > log.potentialFoam 2>&1  # the initial field, as its Allrun
+    elif [ "$mesh" = extrudeMesh ]; then  # aerofoilNACA0012, as its Allrun: a 2-D C-mesh extruded one cell in y
+        blockMesh > log.blockMesh 2>&1
+        transformPoints -scale "(1 0 1)" > log.transformPoints 2>&1
+        extrudeMesh > log.extrudeMesh 2>&1
+        checkMesh > log.checkMesh 2>&1
     else checkMesh > log.checkMesh 2>&1; fi
     [ "$name" = pipeCyclic ] && prepare_pipeCyclic
     t1=$(now)
@@ -120,13 +128,18 @@ case "$what" in
                    "rhoSimpleFoam -noFunctionObjects" ;;
     cyclone)    run_case cyclone "" no cyclone "$ROOT/lagrangian/MPPICFoam/cyclone" ;;
     motorBike)  run_case motorBike "${MOTORBIKE_END_TIME:-500}" no motorBike "$TUT/motorBike" ;;
+    aerofoilNACA0012) run_case aerofoilNACA0012 "" no extrudeMesh "$ROOT/compressible/rhoSimpleFoam/aerofoilNACA0012" \
+                   "rhoSimpleFoam -noFunctionObjects" ;;
     all)        run_case pitzDaily "${PITZDAILY_END_TIME:-}" yes
                 run_case squareBend "${SQUAREBEND_END_TIME:-300}" no
                 run_case airFoil2D 500 no checkMesh
                 run_case pipeCyclic 300 no
                 run_case squareBendHot "" no blockMesh "$ROOT/compressible/rhoSimpleFoam/squareBend" \
                     "rhoSimpleFoam -noFunctionObjects"
-                run_case cyclone "" no cyclone "$ROOT/lagrangian/MPPICFoam/cyclone" ;;
-    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|motorBike|all]" >&2; exit 2 ;;
+                run_case cyclone "" no cyclone "$ROOT/lagrangian/MPPICFoam/cyclone"
+                run_case aerofoilNACA0012 "" no extrudeMesh "$ROOT/compressible/rhoSimpleFoam/aerofoilNACA0012" \
+                    "rhoSimpleFoam -noFunctionObjects" ;;
+    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|aerofoilNACA0012|motorBike|all]" >&2
+       exit 2 ;;
 esac
 echo "total wall time: $(dt "$start" "$(now)") s"
