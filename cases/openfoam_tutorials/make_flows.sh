@@ -25,7 +25,7 @@
 #   cyclone   : lagrangian/MPPICFoam/cyclone's mesh (blockMesh + snappyHexMesh, as its Allrun) with a steady
 #               single-phase simpleFoam flow instead of MPPICFoam (cyclone_flow.sh), 1500 iterations (~2.5 min)
 #   aerofoilNACA0012: compressible/rhoSimpleFoam/aerofoilNACA0012 as its Allrun (blockMesh, transformPoints, extrudeMesh;
-#               16 000 hexahedra one cell thick in y), rhoSimpleFoam -noFunctionObjects: 250 m/s (Mach 0.73), stops on
+#               16 000 hexahedra one cell thick in y), rhoSimpleFoam -noFunctionObjects: 250 m/s (Mach 0.72), stops on
 #               residualControl after ~670 iterations (~35 s)
 #   motorBike : as its Allrun (surfaceFeatureExtract, blockMesh, snappyHexMesh with layers, potentialFoam -writephi
 #               for the initial field, simpleFoam k-omega SST to endTime 500), but serial: 353 525 cells, ~4 min of
