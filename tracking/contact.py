@@ -178,12 +178,9 @@ def sweep(p, D, r, smax, TRI, TN, tlo, thi, g_origin, g_inv_h, g_dims, g_start, 
                 if qb - qa == 1 and g_items[qa] < 0:  # a dense bin: its sub-bins that the box reaches
                     pos = -1 - g_items[qa]
                     m = g_items[pos]
-                    si0 = _sub_bin(lo0, g_origin[0], g_inv_h[0], i, m)
-                    si1 = _sub_bin(hi0, g_origin[0], g_inv_h[0], i, m)
-                    sj0 = _sub_bin(lo1, g_origin[1], g_inv_h[1], j, m)
-                    sj1 = _sub_bin(hi1, g_origin[1], g_inv_h[1], j, m)
-                    sk0 = _sub_bin(lo2, g_origin[2], g_inv_h[2], k, m)
-                    sk1 = _sub_bin(hi2, g_origin[2], g_inv_h[2], k, m)
+                    si0, si1, sj0, sj1, sk0, sk1 = _sub_ranges(
+                        lo0, hi0, lo1, hi1, lo2, hi2, g_origin[0], g_origin[1], g_origin[2], g_inv_h[0],
+                        g_inv_h[1], g_inv_h[2], i, j, k, m)
                 for si in range(si0, si1 + 1):
                     for sj in range(sj0, sj1 + 1):
                         for sk in range(sk0, sk1 + 1):
@@ -214,6 +211,14 @@ def _sub_bin(x, origin, inv_h, i, m):
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
+def _sub_ranges(lo0, hi0, lo1, hi1, lo2, hi2, o0, o1, o2, h0, h1, h2, i, j, k, m):
+    """The sub-bins (first and last along each axis) of coarse bin (i, j, k), split m ways, that the box
+    [lo, hi] reaches (``_sub_bin``); plain numbers only, as its callers are in the sweep's loop."""
+    return (_sub_bin(lo0, o0, h0, i, m), _sub_bin(hi0, o0, h0, i, m), _sub_bin(lo1, o1, h1, j, m),
+            _sub_bin(hi1, o1, h1, j, m), _sub_bin(lo2, o2, h2, k, m), _sub_bin(hi2, o2, h2, k, m))
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _box_near_wall(points, tets, e, rmax, tlo, thi, w_origin, w_inv_h, w_dims, w_start, w_items):
     """Does tet e's bounding box, grown by rmax, overlap the box of a wall triangle of the wall grid (w_*)?"""
     lo0 = lo1 = lo2 = np.inf
@@ -241,12 +246,9 @@ def _box_near_wall(points, tets, e, rmax, tlo, thi, w_origin, w_inv_h, w_dims, w
                 if qb - qa == 1 and w_items[qa] < 0:  # a dense bin (refine_wall_grid)
                     pos = -1 - w_items[qa]
                     m = w_items[pos]
-                    si0 = _sub_bin(lo0, w_origin[0], w_inv_h[0], i, m)
-                    si1 = _sub_bin(hi0, w_origin[0], w_inv_h[0], i, m)
-                    sj0 = _sub_bin(lo1, w_origin[1], w_inv_h[1], j, m)
-                    sj1 = _sub_bin(hi1, w_origin[1], w_inv_h[1], j, m)
-                    sk0 = _sub_bin(lo2, w_origin[2], w_inv_h[2], k, m)
-                    sk1 = _sub_bin(hi2, w_origin[2], w_inv_h[2], k, m)
+                    si0, si1, sj0, sj1, sk0, sk1 = _sub_ranges(
+                        lo0, hi0, lo1, hi1, lo2, hi2, w_origin[0], w_origin[1], w_origin[2], w_inv_h[0],
+                        w_inv_h[1], w_inv_h[2], i, j, k, m)
                 for si in range(si0, si1 + 1):
                     for sj in range(sj0, sj1 + 1):
                         for sk in range(sk0, sk1 + 1):
@@ -356,12 +358,9 @@ def refine_wall_grid(start, items, tlo, thi, origin, inv_h, dims, dense, per_sub
             counts = np.zeros(m * m * m, dtype=np.int64)
             for e in range(start[b], start[b + 1]):
                 t = items[e]
-                i0 = _sub_bin(tlo[t, 0], origin[0], inv_h[0], i, m)
-                i1 = _sub_bin(thi[t, 0], origin[0], inv_h[0], i, m)
-                j0 = _sub_bin(tlo[t, 1], origin[1], inv_h[1], j, m)
-                j1 = _sub_bin(thi[t, 1], origin[1], inv_h[1], j, m)
-                k0 = _sub_bin(tlo[t, 2], origin[2], inv_h[2], k, m)
-                k1 = _sub_bin(thi[t, 2], origin[2], inv_h[2], k, m)
+                i0, i1, j0, j1, k0, k1 = _sub_ranges(tlo[t, 0], thi[t, 0], tlo[t, 1], thi[t, 1], tlo[t, 2], thi[t, 2],
+                                                     origin[0], origin[1], origin[2], inv_h[0], inv_h[1], inv_h[2],
+                                                     i, j, k, m)
                 for si in range(i0, i1 + 1):
                     for sj in range(j0, j1 + 1):
                         for sk in range(k0, k1 + 1):
@@ -381,12 +380,9 @@ def refine_wall_grid(start, items, tlo, thi, origin, inv_h, dims, dense, per_sub
                 counts[sb] = out[offsets + sb]  # now the next free slot of each sub-bin
             for e in range(start[b], start[b + 1]):
                 t = items[e]
-                i0 = _sub_bin(tlo[t, 0], origin[0], inv_h[0], i, m)
-                i1 = _sub_bin(thi[t, 0], origin[0], inv_h[0], i, m)
-                j0 = _sub_bin(tlo[t, 1], origin[1], inv_h[1], j, m)
-                j1 = _sub_bin(thi[t, 1], origin[1], inv_h[1], j, m)
-                k0 = _sub_bin(tlo[t, 2], origin[2], inv_h[2], k, m)
-                k1 = _sub_bin(thi[t, 2], origin[2], inv_h[2], k, m)
+                i0, i1, j0, j1, k0, k1 = _sub_ranges(tlo[t, 0], thi[t, 0], tlo[t, 1], thi[t, 1], tlo[t, 2], thi[t, 2],
+                                                     origin[0], origin[1], origin[2], inv_h[0], inv_h[1], inv_h[2],
+                                                     i, j, k, m)
                 for si in range(i0, i1 + 1):
                     for sj in range(j0, j1 + 1):
                         for sk in range(k0, k1 + 1):
