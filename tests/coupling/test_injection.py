@@ -316,3 +316,26 @@ def test_warnings_print_once_as_one_line(monkeypatch, capfd):
                                 "bouncestick: warning: another thing"], err
     assert main(["run", "any.toml"]) == 0  # a second run in the same process says it again
     assert len(capfd.readouterr().err.splitlines()) == 2
+
+
+def test_points_file_read_at_once_gives_what_the_line_reader_gives(tmp_path, monkeypatch):
+    """A plain points file (numbers, or an x, y, z header first) is read by numpy at once; the same numbers bit
+    for bit as the line-by-line reader, with and without a header that reorders the columns; anything else
+    (a bad line, a comment, a non-finite value) is left to the line reader, which names the line at fault."""
+    import coupling.scene as S
+
+    rng = np.random.default_rng(5)
+    P = rng.normal(size=(2000, 3)) * 10.0 ** rng.integers(-8, 3, (2000, 1))
+    files = {"plain.csv": "".join(f"{float(a)!r},{float(b)!r},{float(c)!r}\n" for a, b, c in P),
+             "header.csv": "id, z, y, x\n" + "".join(f"{i}, {float(c)!r},{float(b)!r} ,{float(a)!r}\n\n"
+                                                     for i, (a, b, c) in enumerate(P))}
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+        assert S._points_csv_numbers(text) is not None, name
+        fast = S._read_points_csv(tmp_path / name, name)
+        monkeypatch.setattr(S, "_points_csv_numbers", lambda text: None)
+        slow = S._read_points_csv(tmp_path / name, name)
+        monkeypatch.undo()
+        assert np.array_equal(fast, slow) and np.array_equal(fast, P), name
+    for text in ("1,2,3\n4,5\n", "1,2,3,4\n", "1,2,nan\n", "x,y\n1,2\n", "# starts\n1,2,3\n", '"1",2,3\n', "\n\n"):
+        assert S._points_csv_numbers(text) is None, text
