@@ -1,19 +1,19 @@
 """On-disk cache of prepared flow fields: a second run on the same flow loads the tet mesh, its neighbours,
 the locator grid and the patch of every boundary face instead of reading and preparing the file again.
 
-Where: ``$BOUNCESTICK_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/bouncestick`` (default
-``~/.cache/bouncestick``), one ``flow-<key>.arrays`` per prepared flow.  The folder is safe to delete at any
-time.  The key is a hash of the content of every file the reader reads (the flow file, the files a .vtm or
-.xdmf refers to, an OpenFOAM case's ``constant/`` and chosen time directory, the patch files), the reader
-options, the project version and the source of the preparation code, so an entry is never stale: a changed
-file or a new version makes a new key.  Only plain numpy arrays and a JSON header are stored (no pickles):
-the header names each array's dtype, shape and offset, and the arrays follow, each at a 64-byte boundary, so
-that a reader maps the file into memory (copy-on-write ``mmap``) instead of reading and copying it: the
-pages are read from the operating system's file cache as they are touched (a 65 MB entry took 0.25 s to load
-as an ``.npz``).  A file is written to a temporary name and moved into place with ``os.replace``, so a
-reader never sees half a file.  A file that cannot be read (truncated, corrupt, another format, an older
-``.npz`` entry) is deleted or ignored and the flow is prepared again.  The oldest entries are removed when the
-folder exceeds ``$BOUNCESTICK_CACHE_MAX_MB`` (default 2048).
+Where: ``$BOUNCESTICK_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/bouncestick`` (default ``~/.cache/bouncestick``),
+one ``flow-<key>.arrays`` per prepared flow, and beside it a ``near-<key>.npy`` per set of walls and particle size
+the tracker ran with (its near-wall flags, one bit per tet).  The folder is safe to delete at any time.  The key
+is a hash of the content of every file the reader reads (the flow file, the files a .vtm or .xdmf refers to, an
+OpenFOAM case's ``constant/`` and chosen time directory, the patch files), the reader options, the project version
+and the source of the preparation code, so an entry is never stale: a changed file or a new version makes a new
+key.  Only plain numpy arrays and a JSON header are stored (no pickles): the header names each array's dtype,
+shape and offset, and the arrays follow, each at a 64-byte boundary, so that a reader maps the file into memory
+(copy-on-write ``mmap``) instead of reading and copying it: the pages are read from the operating system's file
+cache as they are touched (a 65 MB entry took 0.25 s to load as an ``.npz``).  A file is written to a temporary
+name and moved into place with ``os.replace``, so a reader never sees half a file.  A file that cannot be read
+(truncated, corrupt, another format, an older ``.npz`` entry) is deleted or ignored and the flow is prepared
+again.  The oldest entries are removed when the folder exceeds ``$BOUNCESTICK_CACHE_MAX_MB`` (default 2048).
 
 Off: ``FlowField.from_file(..., cache=False)``, ``bouncestick run --no-cache``, or ``BOUNCESTICK_CACHE=0``.
 """
@@ -246,6 +246,46 @@ def store(key, arrays: dict, header: dict) -> Path | None:
                 pass
 
 
+def side_path(kind: str, key: str) -> Path:
+    """A small array kept beside the flow entries (``<kind>-<key>.npy``: the tracker's near-wall flags)."""
+    return cache_dir() / f"{kind}-{key}.npy"
+
+
+def load_side(kind: str, key: str, length: int):
+    """The bool array of ``store_side`` (bits packed), or None when there is none or it is not ``length`` long
+    (unreadable files are ignored: the caller computes the array again)."""
+    try:
+        packed = np.load(side_path(kind, key), allow_pickle=False)
+        flags = np.unpackbits(packed, count=length).astype(np.bool_)
+    except (OSError, ValueError, EOFError):
+        return None
+    return flags if packed.dtype == np.uint8 and packed.size == -(-length // 8) else None
+
+
+def store_side(kind: str, key: str, flags: np.ndarray) -> Path | None:
+    """Write a bool array, bits packed, atomically (a temporary file moved into place); None where it cannot be
+    written (the cache is an optimisation, never an error)."""
+    folder = cache_dir()
+    tmp = None
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=".flow-", suffix=".tmp", dir=folder)
+        with os.fdopen(fd, "wb") as f:
+            np.save(f, np.packbits(np.asarray(flags, np.bool_)), allow_pickle=False)
+        final = side_path(kind, key)
+        os.replace(tmp, final)
+        tmp = None
+        return final
+    except (OSError, ValueError):
+        return None
+    finally:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+
+
 def prune(keep=None, max_mb=None):
     """Remove the least recently used entries while the folder holds more than max_mb megabytes."""
     if max_mb is None:
@@ -255,7 +295,7 @@ def prune(keep=None, max_mb=None):
             max_mb = 2048.0
     try:
         # (flow-*.npz: entries of format 2 and before, never read again: pruned first, being oldest)
-        entries = [(p.stat().st_mtime, p.stat().st_size, p) for pattern in ("flow-*.arrays", "flow-*.npz")
+        entries = [(p.stat().st_mtime, p.stat().st_size, p) for pattern in ("flow-*.arrays", "flow-*.npz", "*-*.npy")
                    for p in cache_dir().glob(pattern)]
     except OSError:
         return

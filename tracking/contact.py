@@ -18,9 +18,13 @@ as before, and picks the same one (the earliest contact, ties to the lower trian
 
 from __future__ import annotations
 
+import hashlib
+from pathlib import Path
+
 import numba
 import numpy as np
 
+from . import cache as _cache
 from .locate import Grid
 
 
@@ -424,16 +428,31 @@ class WallIndex:
                                                 DENSE_BIN, SUB_BIN_ITEMS, MAX_SPLIT)
         self._flags = {}
 
-    def near_wall(self, points, tets, rmax, tet_grid):
+    def near_wall(self, points, tets, rmax, tet_grid, mesh_key=None):
         """Per tet of the mesh (``points``, ``tets``, its locator grid ``tet_grid``): may a sphere of radius rmax
-        in it touch a wall?"""
+        in it touch a wall?  With ``mesh_key`` (the flow's cache key) the flags are kept on disk beside the flow's
+        entry, keyed by it, the wall triangles, rmax and this module's source (``tracking.cache.store_side``):
+        computing them reads the grid cells and vertex ids of every tet near the walls, and on OpenFOAM's
+        motorBike tutorial that paged in 610 MB of the mapped flow entry, 60 % of the run's peak memory."""
         key = float(rmax)
         if key not in self._flags:
             if len(self.ids) == 0:
                 self._flags = {key: np.zeros(len(tets), dtype=np.bool_)}
-            else:
+                return self._flags[key]
+            side = self._side_key(mesh_key, key) if mesh_key else None
+            flags = _cache.load_side("near", side, len(tets)) if side else None
+            if flags is None:
                 w, g = self.grid, tet_grid
-                self._flags = {key: near_wall_flags(points, tets, rmax, self.ids, self.tlo, self.thi, w.origin,
-                                                    w.inv_h, w.dims, w.start, w.items, g.origin, g.inv_h, g.dims,
-                                                    g.start, g.items)}
+                flags = near_wall_flags(points, tets, rmax, self.ids, self.tlo, self.thi, w.origin, w.inv_h, w.dims,
+                                        w.start, w.items, g.origin, g.inv_h, g.dims, g.start, g.items)
+                if side:
+                    _cache.store_side("near", side, flags)
+            self._flags = {key: flags}
         return self._flags[key]
+
+    def _side_key(self, mesh_key: str, rmax: float) -> str:
+        h = hashlib.blake2b(digest_size=20)
+        h.update(f"{mesh_key}\0{rmax!r}\0".encode())
+        h.update(np.ascontiguousarray(self.ids, dtype=np.int64).tobytes())
+        h.update(Path(__file__).read_bytes())  # the flags' meaning is this module's code
+        return h.hexdigest()

@@ -230,6 +230,7 @@ class FlowField:
         # keep the named arrays, drop the cell blocks, boundary cells and reader objects: the tet mesh has it all
         self.volume = PreparedVolume.of(volume, tm)
         self.cache_info = {"cache": "off"}
+        self.cache_key = None
 
     def _set_fields(self, velocity, density, viscosity, cell_data_to_points):
         self.velocity_name = velocity
@@ -331,6 +332,7 @@ class FlowField:
         self._describe_uncovered(header["uncovered"])
         self._set_fields(velocity, density, viscosity, cell_data_to_points)
         self.cache_info = {"cache": "hit"}
+        self.cache_key = None
         return self
 
     # ------------------------------------------------------------------ arrays
@@ -656,6 +658,7 @@ class FlowField:
         flow = cls._from_prepared(*entry, source=source, **fields)
         flow.cache_info = {"cache": "hit", "file": str(_cache.entry_path(key)), "hash_s": t_hash,
                            "load_s": _time.perf_counter() - t0 - t_hash}
+        flow.cache_key = key
         return key, flow
 
     def _store(self, key, t0, flag):
@@ -666,6 +669,7 @@ class FlowField:
             where = _cache.store(key, *self._prepared())
             info.update(file=str(where) if where else None, store_s=_time.perf_counter() - t1)
         self.cache_info = info
+        self.cache_key = key  # (None: the cache is off; the tracker keeps its near-wall flags beside the entry)
         return self
 
     @classmethod

@@ -328,7 +328,8 @@ class Tracker:
         fate_patch = np.full(n, -1, dtype=np.int64)
         fate_face = np.full(n, -1, dtype=np.int64)
         W = self.walls
-        near = W.near_wall(flow.mesh.points, self.rec_tets, 0.5 * float(d.max()) if n else 0.0, flow.grid)
+        near = W.near_wall(flow.mesh.points, self.rec_tets, 0.5 * float(d.max()) if n else 0.0, flow.grid,
+                           flow.cache_key)
         wg, lg = W.grid, flow.grid
         U = flow.U
         props = self.props

@@ -262,3 +262,37 @@ def test_the_preparation_code_is_part_of_the_key(module, monkeypatch):
     monkeypatch.setattr(C, "_digest_file", edited)
     monkeypatch.setattr(C, "_code_hash", None)
     assert C._code_digest() != before
+
+
+def test_near_wall_flags_are_kept_beside_the_entry(tmp_path, cache_dir, monkeypatch):
+    """The tracker's near-wall flags are kept beside the flow's entry (near-<key>.npy, one bit per tet) and the
+    next run on the same flow loads them instead of computing them (the same flags and tracks bit for bit);
+    larger particles get flags of their own; a damaged file is computed again; with the cache off nothing is
+    written."""
+    import tracking.contact as K
+
+    path, patches = channel(tmp_path)
+    calls = []
+    real = K.near_wall_flags
+    monkeypatch.setattr(K, "near_wall_flags", lambda *a: calls.append(1) or real(*a))
+    first = track(FlowField.from_file(path, patch_files=patches))  # a miss: the flow and the flags are stored
+    assert len(calls) == 1 and len(list(cache_dir.glob("near-*.npy"))) == 1
+    flow = FlowField.from_file(path, patch_files=patches)
+    same_tracks(first, track(flow))
+    assert len(calls) == 1  # loaded, not computed
+    tr = Tracker(flow, patch_types={"inlet": "inlet", "outlet": "outlet", "walls": "wall"})
+    got = tr.walls.near_wall(flow.mesh.points, tr.rec_tets, 20e-6, flow.grid, flow.cache_key)
+    w, g = tr.walls.grid, flow.grid
+    want = real(flow.mesh.points, tr.rec_tets, 20e-6, tr.walls.ids, tr.walls.tlo, tr.walls.thi, w.origin, w.inv_h,
+                w.dims, w.start, w.items, g.origin, g.inv_h, g.dims, g.start, g.items)
+    assert np.array_equal(got, want) and 0 < got.sum() < len(got)
+    track(flow, seed=4)  # other diameters, another largest radius: flags of its own
+    assert len(calls) == 3 and len(list(cache_dir.glob("near-*.npy"))) == 3
+    for side in cache_dir.glob("near-*.npy"):
+        side.write_bytes(b"not an array")
+    same_tracks(first, track(FlowField.from_file(path, patch_files=patches)))
+    assert len(calls) == 4
+    for side in cache_dir.glob("near-*.npy"):
+        side.unlink()
+    same_tracks(first, track(FlowField.from_file(path, patch_files=patches, cache=False)))
+    assert len(calls) == 5 and not list(cache_dir.glob("near-*.npy"))
