@@ -449,7 +449,10 @@ def boundary_surface(flow, faces, area=True):
 
 def flow_direction(flow, types) -> np.ndarray:
     """Unit vector of the mean flow: the flux-weighted mean velocity just inside the inlet faces, else the
-    mean velocity of the field."""
+    mean velocity of the field; zero where there is no inlet and the field's mean velocity is under
+    NO_MEAN_FLOW of its mean speed (a closed vessel: OpenFOAM's mixerVessel2D tutorial, 1.6e-7 of 1.8 m/s, had
+    its section turned 45 degrees after that residue and drawn with diagonal axes). A zero direction is "no flow
+    direction" to the pictures (``mapdata.flow_direction``)."""
     inlets = [flow.patch_names.index(p) for p, k in types.items() if k == "inlet"]
     faces = np.flatnonzero(np.isin(flow.face_patch, inlets))
     u = None
@@ -463,8 +466,14 @@ def flow_direction(flow, types) -> np.ndarray:
             u = (uf[ok] * w[ok, None]).sum(axis=0)
     if u is None or np.linalg.norm(u) == 0:
         u = np.nanmean(flow.U, axis=0) if len(flow.U) else np.zeros(3)
+        speed = float(np.nanmean(np.linalg.norm(flow.U, axis=1))) if len(flow.U) else 0.0
+        if not faces.size and np.linalg.norm(u) <= NO_MEAN_FLOW * speed:
+            return np.zeros(3)
     norm = np.linalg.norm(u)
     return u / norm if norm > 0 else np.array([1.0, 0.0, 0.0])
+
+
+NO_MEAN_FLOW = 0.05  # a field with no inlet whose mean velocity is under this share of its mean speed has no direction
 
 
 def _boundary(flow, types):

@@ -551,7 +551,9 @@ def nice_range(low: float, high: float) -> tuple[float, float, int]:
         for e in range(int(np.floor(np.log10(span))) - 2, int(np.floor(np.log10(span))) + 2):
             for m in (1.0, 2.0, 2.5, 5.0):
                 step = m * 10.0**e
-                start, stop = np.floor(low / step + 1e-9) * step, np.ceil(high / step - 1e-9) * step
+                # (1e-6 of a step: float32 coordinates, as foamToVTK writes, put a wall at 100.0000015 mm, and
+                # a tolerance of 1e-9 widened mixerVessel2D's +-100 mm to +-150)
+                start, stop = np.floor(low / step + 1e-6) * step, np.ceil(high / step - 1e-6) * step
                 count = int(round((stop - start) / step)) + 1
                 widened = max(low - start, stop - high) / span
                 if 3 <= count <= 10 and widened <= most and (best is None or abs(count - 5) < best[0]):

@@ -744,3 +744,31 @@ def test_a_narrow_section_zoom_grows_toward_the_frame_within_the_walls():
     wide = fill_frame(np.array([[0.0, 3.0], [-0.1, 0.0], [-0.1, 0.1]]), walls, 0, 2, aspect=3.0)
     assert np.ptp(wide[2]) == pytest.approx(MAX_FILL * 0.2) and np.array_equal(wide[0], [0.0, 3.0])
     assert np.array_equal(fill_frame(walls, walls, 0, 2, aspect=3.0), walls)
+
+
+def test_round_axis_ends_survive_float32_coordinates():
+    """A wall at 100 mm read from float32 (foamToVTK's files: 0.1000000015 m) is 100.0000015 mm: its axis ends at
+    100, not at the next round step (mixerVessel2D's section was drawn from -150 to 150 mm)."""
+    from coupling.pictures.render import nice_range
+
+    assert nice_range(-100.0000015, 100.0000015) == (-100.0, 100.0, 5)
+    assert nice_range(-105.0, 105.0)[:2] == (-150.0, 150.0)  # a real excess still widens
+
+
+def test_a_closed_vessel_has_no_flow_direction():
+    """No inlet and a swirl whose mean velocity is nothing against its speed (OpenFOAM's mixerVessel2D): no flow
+    direction, so its section is drawn along the axes with no arrow, not turned after the residue of the mean; a
+    closed box with a mean flow keeps its direction."""
+    import tracking
+    from coupling.run import flow_direction
+    from tracking import meshgen
+
+    mesh = meshgen.box((6, 6, 2), lo=(-1.0, -1.0, 0.0), hi=(1.0, 1.0, 0.2), jitter=0.0, kinds=lambda i, j, k: "H")
+    types = {name: "wall" for name in ("-x", "+x", "-y", "+y", "-z", "+z")}
+    p = mesh.points
+    for u, want in ((np.column_stack([-p[:, 1], p[:, 0], 0 * p[:, 0]]), np.zeros(3)),
+                    (np.tile([0.3, 0.4, 0.0], (len(p), 1)) + 0.01 * np.column_stack([-p[:, 1], p[:, 0], 0 * p[:, 0]]),
+                     np.array([0.6, 0.8, 0.0]))):
+        mesh.point_data["U"] = u
+        flow = tracking.FlowField.from_meshio(mesh, velocity="U")
+        assert np.allclose(flow_direction(flow, types), want, atol=1e-9)
