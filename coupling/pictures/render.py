@@ -129,15 +129,22 @@ def _band_surface(pv, dep, axis: int, width: float):
 
 def band_quads(dep, axis: int, width: float) -> np.ndarray:
     """2-D: each wall face's edge on the lower plane, widened into the fluid along the wall normal, (F, 4, 3).
-    The offset at a vertex is the mean normal of its faces, so neighbouring quads share edges."""
+    The offset at a vertex is the mean normal of its faces on the same side of the wall, so neighbouring quads
+    share edges. (Over all faces, the two sides of a baffle, a wall of zero thickness with fluid on both sides,
+    cancelled: mixerVessel2D's stator baffles were drawn as bare lines and their deposit, a third of the stuck
+    faces, could not be seen.)"""
     start, end = section_segments(dep, axis)
     normals = face_geometry(dep)[1]
     size = max(float(np.ptp(np.asarray(dep.points, float), axis=0).max()), 1e-300)
     ends = np.concatenate([start, end])
-    _, node = np.unique(np.round(ends / (1e-9 * size)).astype(np.int64), axis=0, return_inverse=True)
+    both = np.concatenate([normals, normals])
+    _, first, node = np.unique(np.round(ends / (1e-9 * size)).astype(np.int64), axis=0, return_index=True,
+                               return_inverse=True)
     node = node.ravel()
+    side = np.einsum("ij,ij->i", both, both[first][node]) < 0.0  # facing away from the vertex's first face
+    node = 2 * node + side
     mean = np.zeros((node.max() + 1, 3))
-    np.add.at(mean, node, np.concatenate([normals, normals]))
+    np.add.at(mean, node, both)
     mean /= np.maximum(np.linalg.norm(mean, axis=1), 1e-300)[:, None]
     offset = width * mean[node]
     n = len(start)

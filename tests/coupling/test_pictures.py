@@ -772,3 +772,21 @@ def test_a_closed_vessel_has_no_flow_direction():
         mesh.point_data["U"] = u
         flow = tracking.FlowField.from_meshio(mesh, velocity="U")
         assert np.allclose(flow_direction(flow, types), want, atol=1e-9)
+
+
+def test_a_baffle_in_a_2d_section_gets_a_band_on_each_side():
+    """A baffle (a wall of zero thickness, fluid on both sides: mixerVessel2D's stator baffles) is two faces back to
+    back. Their normals cancelled at the shared vertices, the bands had no width, and the deposit on them could not
+    be seen; each side now gets its band, laid along its own normal."""
+    from coupling.pictures.render import band_quads
+
+    x = np.linspace(0.0, 0.05, 6)
+    points = [[v, 0.0, z] for z in (0.0, 1e-3) for v in x]
+    up = [[i, i + 6, i + 7, i + 1] for i in range(5)]  # normal +y (right-hand rule: (0, 0, 1) x (1, 0, 0))
+    down = [q[::-1] for q in up]
+    dep = make_map(points, up + down, np.full(10, 1e-4), thin=2)
+    quads = band_quads(dep, 2, 2e-3)
+    _, normals, _ = face_geometry(dep)
+    offset = (quads[:, 3] - quads[:, 0] + quads[:, 2] - quads[:, 1]) / 2  # along the band's width
+    assert np.allclose(offset, 2e-3 * normals, atol=1e-12)
+    assert np.allclose(normals[:5], [0, 1, 0]) and np.allclose(normals[5:], [0, -1, 0])
