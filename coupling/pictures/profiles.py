@@ -335,7 +335,13 @@ def wall_profiles(dep, boundary=None) -> list[Profile]:
     return _profiles_revolution(dep, flow) or _profiles_duct(dep, flow) or _profiles_duct_path(dep, boundary)
 
 
-def _x_label(kind: str, unit: str) -> str:
+def _x_label(kind: str, unit: str, reference: str | None = None) -> str:
+    """The x axis's title; ``reference`` (e.g. "-x"): the map has no flow direction (a closed vessel), and lengths
+    and angles are measured from that side instead of from upstream."""
+    if reference is not None and kind in ("angle", "arc_length", "signed_arc_length"):
+        return {"angle": f"angle from the point facing {reference} [°]",
+                "arc_length": f"arc length from the end at {reference} [{unit}]",
+                "signed_arc_length": f"arc length from the point facing {reference} [{unit}]"}[kind]
     return {"angle": "angle from the stagnation point [°]",
             "arc_length": f"arc length from the upstream end [{unit}]",
             "axial_distance": f"distance along the axis from the upstream end [{unit}]",
@@ -430,6 +436,10 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
     profiles = wall_profiles(dep, boundary)
     if not profiles:
         return profiles
+    reference = None  # no flow direction: the 2-D profiles are measured from the default axis's low side
+    if map_flow_direction(dep) is None and thin_axis(dep) >= 0:
+        f = _in_plane_flow(None, np.eye(3)[thin_axis(dep)])
+        reference = "-" + "xyz"[int(np.argmax(np.abs(f)))]
     field = field or ("deposition_flux" if "deposition_flux" in dep.cell_data else "stuck_mass_per_area")
     field_values(dep, field)  # unknown field: InputError naming the choices
     second = "impact_rate_per_area" if (field == "deposition_flux" and "impact_rate_per_area" in
@@ -490,7 +500,7 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
             handles.append(Line2D([], [], color="k", lw=1.8, label=name + " (left)"))
         handles.append(Line2D([], [], color="0.55" if len(these) == 1 else "k", lw=1.0, ls="--",
                               label=second.replace("_", " ") + " (right)"))
-        ax.set_xlabel(_x_label(kind, unit))
+        ax.set_xlabel(_x_label(kind, unit, reference))
         ax.set_ylabel(scaled_label(field_label(field), left))
         twin.set_ylabel(scaled_label(field_label(second), right))
         ax.set_ylim(bottom=0.0)

@@ -790,3 +790,19 @@ def test_a_baffle_in_a_2d_section_gets_a_band_on_each_side():
     offset = (quads[:, 3] - quads[:, 0] + quads[:, 2] - quads[:, 1]) / 2  # along the band's width
     assert np.allclose(offset, 2e-3 * normals, atol=1e-12)
     assert np.allclose(normals[:5], [0, 1, 0]) and np.allclose(normals[5:], [0, -1, 0])
+
+
+def test_a_profile_without_a_flow_direction_says_where_it_is_measured_from(tmp_path, monkeypatch):
+    """A 2-D map with no flow direction (a closed vessel): its chains are measured from their low-x end, and the
+    axis says so ("arc length from the end at -x") instead of "from the upstream end"."""
+    import coupling.pictures.profiles as P
+
+    seen = []
+    real = P._x_label
+    monkeypatch.setattr(P, "_x_label", lambda kind, unit, reference=None: seen.append(reference)
+                        or real(kind, unit, reference))
+    dep = channel()
+    plot_profiles(dep, tmp_path / "with_flow.png")
+    dep.field_data["flow_direction"] = np.zeros(3)
+    plot_profiles(dep, tmp_path / "closed.png")
+    assert seen == [None, "-x"] and real("arc_length", "mm", "-x") == "arc length from the end at -x [mm]"
