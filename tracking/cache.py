@@ -219,22 +219,32 @@ def store(key, arrays: dict, header: dict) -> Path | None:
         off += a.nbytes
     head = json.dumps({**header, "key": key, "format": FORMAT, "arrays": specs, "data_bytes": off}).encode()
     start = _data_start(len(head))
-    folder = cache_dir()
+
+    def write(f):
+        f.write(_MAGIC + len(head).to_bytes(8, "little") + head)
+        f.write(b"\0" * (start - 16 - len(head)))
+        for name, a in arrays.items():
+            pos = f.tell() - start
+            f.write(b"\0" * (specs[name]["offset"] - pos))
+            f.write(a.reshape(-1).view(np.uint8))
+
+    final = _write_atomically(entry_path(key), write)
+    if final is not None:
+        prune(keep=final)
+    return final
+
+
+def _write_atomically(final: Path, write) -> Path | None:
+    """``write(file)`` into a temporary file of the cache folder, then moved to ``final`` (``os.replace``: a reader
+    sees the old file or the new one, never half of one); None where it cannot be written."""
     tmp = None
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".flow-", suffix=".tmp", dir=folder)
+        final.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=".flow-", suffix=".tmp", dir=final.parent)
         with os.fdopen(fd, "wb") as f:
-            f.write(_MAGIC + len(head).to_bytes(8, "little") + head)
-            f.write(b"\0" * (start - 16 - len(head)))
-            for name, a in arrays.items():
-                pos = f.tell() - start
-                f.write(b"\0" * (specs[name]["offset"] - pos))
-                f.write(a.reshape(-1).view(np.uint8))
-        final = entry_path(key)
+            write(f)
         os.replace(tmp, final)
         tmp = None
-        prune(keep=final)
         return final
     except (OSError, ValueError, TypeError):
         return None
@@ -265,25 +275,8 @@ def load_side(kind: str, key: str, length: int):
 def store_side(kind: str, key: str, flags: np.ndarray) -> Path | None:
     """Write a bool array, bits packed, atomically (a temporary file moved into place); None where it cannot be
     written (the cache is an optimisation, never an error)."""
-    folder = cache_dir()
-    tmp = None
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".flow-", suffix=".tmp", dir=folder)
-        with os.fdopen(fd, "wb") as f:
-            np.save(f, np.packbits(np.asarray(flags, np.bool_)), allow_pickle=False)
-        final = side_path(kind, key)
-        os.replace(tmp, final)
-        tmp = None
-        return final
-    except (OSError, ValueError):
-        return None
-    finally:
-        if tmp is not None:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
+    packed = np.packbits(np.asarray(flags, np.bool_))
+    return _write_atomically(side_path(kind, key), lambda f: np.save(f, packed, allow_pickle=False))
 
 
 def prune(keep=None, max_mb=None):
