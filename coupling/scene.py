@@ -377,11 +377,10 @@ def _read_points_csv(path: Path, what: str) -> np.ndarray:
         try:
             [float(c) for c in first]
         except ValueError:  # a header: it must name the x, y and z columns
-            names = [c.strip().lower() for c in first]
-            if not {"x", "y", "z"} <= set(names):
+            cols = _xyz_columns(first)
+            if cols is None:
                 raise SceneError(f"{what}: line {n}: the header {first} does not name columns x, y, z (or give "
                                  f"three numbers per line without a header)") from None
-            cols = tuple(names.index(k) for k in "xyz")
             rows = rows[1:]
     out = np.empty((len(rows), 3))
     for i, (n, row) in enumerate(rows):
@@ -400,6 +399,12 @@ def _read_points_csv(path: Path, what: str) -> np.ndarray:
     return out
 
 
+def _xyz_columns(header) -> tuple[int, int, int] | None:
+    """The indices of the x, y and z columns a header row names (any case, spaces around), or None."""
+    names = [c.strip().lower() for c in header]
+    return tuple(names.index(k) for k in "xyz") if {"x", "y", "z"} <= set(names) else None
+
+
 def _points_csv_numbers(text: str) -> np.ndarray | None:
     """The common points file read by numpy at once: finite numbers only, three a line, or the columns an x, y, z
     header first names. None for anything else (comments, quotes, a bad line), which the line-by-line reader
@@ -410,14 +415,14 @@ def _points_csv_numbers(text: str) -> np.ndarray | None:
     body = text.lstrip()
     if not body or "#" in body or '"' in body:
         return None
-    names = [c.strip().lower() for c in body.split("\n", 1)[0].split(",")]
+    first = body.split("\n", 1)[0].split(",")
     try:
-        [float(c) for c in names]
+        [float(c) for c in first]
         cols, skip = None, 0
     except ValueError:
-        if not {"x", "y", "z"} <= set(names):
+        cols, skip = _xyz_columns(first), 1
+        if cols is None:
             return None
-        cols, skip = tuple(names.index(k) for k in "xyz"), 1
     try:
         pts = np.loadtxt(io.StringIO(body), delimiter=",", skiprows=skip, usecols=cols, ndmin=2, dtype=float)
     except ValueError:

@@ -131,8 +131,8 @@ def band_quads(dep, axis: int, width: float) -> np.ndarray:
     """2-D: each wall face's edge on the lower plane, widened into the fluid along the wall normal, (F, 4, 3).
     The offset at a vertex is the mean normal of its faces on the same side of the wall, so neighbouring quads
     share edges. (Over all faces, the two sides of a baffle, a wall of zero thickness with fluid on both sides,
-    cancelled: mixerVessel2D's stator baffles were drawn as bare lines and their deposit, a third of the stuck
-    faces, could not be seen.)"""
+    cancelled: mixerVessel2D's stator baffles were drawn as bare lines, and their deposit, 322 of its 385 stuck
+    particles, could not be seen.)"""
     start, end = section_segments(dep, axis)
     normals = face_geometry(dep)[1]
     size = max(float(np.ptp(np.asarray(dep.points, float), axis=0).max()), 1e-300)
@@ -292,8 +292,8 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     outside = positive & ~np.all((shown[:, plane] >= focus[plane, 0]) & (shown[:, plane] <= focus[plane, 1]), axis=1)
     dots = None
     if axis < 0 and field in PER_AREA_FIELDS and positive.any():
-        values, positive, dots = _patched(wall, values, positive, focus, outside, shown, normals, areas / factor**2,
-                                          flow, direction, up, window_size, unit, notes)
+        values, positive, dots = _patched(wall, values, positive, focus, in_focus, outside, shown, normals,
+                                          areas / factor**2, flow, direction, up, window_size, unit, notes)
     whole = wall
     if not np.allclose(focus, np.array(wall.bounds).reshape(3, 2)):
         # walls outside the box would come between the camera and the deposit, or fill the picture's edges
@@ -363,11 +363,12 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     return path
 
 
-def _patched(wall, values, positive, focus, outside, shown, normals, areas, flow, direction, up, window_size, unit,
-             notes):
+def _patched(wall, values, positive, focus, inside, outside, shown, normals, areas, flow, direction, up, window_size,
+             unit, notes):
     """3-D: a sparse deposit drawn in patches instead of specks (``patches``), at the scale the camera will
-    have (the corners ``render_map`` fits: the focus box, its axes and the flow arrow); updates the wall's
-    'value' array and the notes. Returns (values, positive, dots), as drawn: ``dots`` (points, values) or None.
+    have (the corners ``render_map`` fits: the focus box, its axes and the flow arrow), over the faces ``inside``
+    the focus box; updates the wall's 'value' array and the notes. Returns (values, positive, dots), as drawn:
+    ``dots`` (points, values) or None.
 
     Where at most MAX_DOTS faces in view have a deposit, each gets a dot DOT_PX wide instead, coloured by its own
     value, lifted off the wall by its radius, and the faces keep their values: on a body of fine faces a patch
@@ -376,7 +377,6 @@ def _patched(wall, values, positive, focus, outside, shown, normals, areas, flow
     corners, _ = _fit_corners(focus, flow, up)
     width = MAIN_VIEW_WIDTH if outside.any() else 0.85
     height = _fit_height(corners, direction, up, False, window_size[0] / window_size[1], width)
-    inside = ~np.any((shown < focus[:, 0] - 1e-9) | (shown > focus[:, 1] + 1e-9), axis=1)
     px = window_size[1] / height  # pixels per display length unit
     patched = speck_patches(shown[inside], normals[inside], areas[inside], values[inside], px)
     if patched is None:
