@@ -64,28 +64,39 @@ class WallDistance:
         self.names = flow.patch_names
         self.tree = None  # built (and scipy imported) when many points come near many wall triangles
         if len(sel):
-            self.lo, self.hi = self.tri.min(axis=(0, 1)), self.tri.max(axis=(0, 1))
+            self.tri_lo, self.tri_hi = self.tri.min(axis=1), self.tri.max(axis=1)
+            self.lo, self.hi = self.tri_lo.min(axis=0), self.tri_hi.max(axis=0)
             self.centre = self.tri.mean(axis=1)
-            self.rmax = float(np.linalg.norm(self.tri - self.centre[:, None], axis=2).max())
+            self.tri_radius = np.linalg.norm(self.tri - self.centre[:, None], axis=2).max(axis=1)
+            self.rmax = float(self.tri_radius.max())
 
-    def _candidates(self, X, radius):
-        """(point, triangle) index pairs whose centres are within ``radius`` (one per point) of each other: all
-        distances at once for up to BRUTE_FORCE_PAIRS pairs (importing scipy.spatial for a KD-tree costs 0.4 s,
-        a tenth of a small run), else the KD-tree."""
-        if len(X) * len(self.centre) <= BRUTE_FORCE_PAIRS:
+    def _candidates(self, X, reach):
+        """(point, triangle) index pairs that may lie within ``reach`` (one per point) of each other.  Only the
+        triangles whose boxes come within the largest reach of the points' box can (an inlet next to a long
+        duct's walls meets a few rows of them); among those, the pairs whose centres are within reach + the
+        triangle's circumradius: all distances at once for up to BRUTE_FORCE_PAIRS pairs (importing
+        scipy.spatial for a KD-tree costs 0.4 s, a tenth of a small run), else the KD-tree of all centres."""
+        far = float(reach.max())
+        box = np.flatnonzero(np.all((self.tri_hi >= X.min(axis=0) - far) & (self.tri_lo <= X.max(axis=0) + far),
+                                    axis=1))
+        if len(box) == 0:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        if len(X) * len(box) <= BRUTE_FORCE_PAIRS:
+            centre = self.centre[box]
+            radius = reach + float(self.tri_radius[box].max())
             rows, tris = [], []
-            block = max(1, 10**6 // len(self.centre))  # ~24 MB of differences at a time
+            block = max(1, 10**6 // len(box))  # ~24 MB of differences at a time
             for s in range(0, len(X), block):
-                d2 = ((X[s:s + block, None, :] - self.centre[None, :, :]) ** 2).sum(axis=2)
+                d2 = ((X[s:s + block, None, :] - centre[None, :, :]) ** 2).sum(axis=2)
                 r, t = np.nonzero(d2 <= (radius[s:s + block] ** 2)[:, None])
                 rows.append(r + s)
-                tris.append(t)
+                tris.append(box[t])
             return np.concatenate(rows), np.concatenate(tris)
         if self.tree is None:
             from scipy.spatial import cKDTree
 
             self.tree = cKDTree(self.centre)
-        lists = self.tree.query_ball_point(X, radius)
+        lists = self.tree.query_ball_point(X, reach + self.rmax)
         counts = np.fromiter((len(x) for x in lists), np.int64, len(lists))
         tri = np.concatenate([np.asarray(x, np.int64) for x in lists if x]) if counts.sum() else np.zeros(0, np.int64)
         return np.repeat(np.arange(len(lists)), counts), tri
@@ -103,7 +114,7 @@ class WallDistance:
         near = np.flatnonzero(np.all((X >= self.lo - reach[:, None]) & (X <= self.hi + reach[:, None]), axis=1))
         for s in range(0, len(near), 2000):
             part = near[s:s + 2000]
-            row, tri = self._candidates(X[part], reach[part] + self.rmax)
+            row, tri = self._candidates(X[part], reach[part])
             if len(tri) == 0:
                 continue
             point = part[row]

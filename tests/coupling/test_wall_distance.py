@@ -33,3 +33,28 @@ def test_nearest_wall_is_brute_force_within_reach(pairs, monkeypatch):
     far = WallDistance(flow, ["-y"])
     d_far, p_far = far.nearest(X[:, :] + np.array([0.0, 5.0, 0.0]), 0.1)  # all far above the wall
     assert np.all(np.isinf(d_far)) and np.all(p_far == -1) and far.tree is None  # no tree was built
+
+
+def test_only_the_walls_near_the_points_are_candidates(monkeypatch):
+    """Start points at one end of a long duct meet a few rows of its wall triangles: the pairs are drawn from
+    those, so the all-distances path serves them where all the duct's triangles would have needed the k-d tree
+    (angledDuct's inlet: 1 500 points against 8 800 wall triangles took 0.57 s)."""
+    m = meshgen.box((40, 3, 3), lo=(0, 0, 0), hi=(4.0, 0.3, 0.3), jitter=0.05, seed=2)
+    m.point_data["U"] = np.tile([1.0, 0.0, 0.0], (len(m.points), 1))
+    flow = FlowField.from_meshio(m)
+    walls = WallDistance(flow, ["-y", "+y", "-z", "+z"])
+    rng = np.random.default_rng(3)
+    X = rng.uniform((0.0, 0.0, 0.0), (0.05, 0.3, 0.3), (300, 3))  # a slab at the inlet x = 0
+    reach = np.full(len(X), 0.04)
+    near_rows = int(np.sum(walls.tri_lo[:, 0] <= 0.05 + 0.04))
+    assert 0 < near_rows < len(walls.tri) / 10
+    monkeypatch.setattr(coupling.injection, "BRUTE_FORCE_PAIRS", len(X) * len(walls.tri) // 4)
+    dist, _ = walls.nearest(X, reach)
+    assert walls.tree is None  # all the duct's triangles would exceed the limit and build the tree
+    tri = walls.tri
+    brute = np.array([_closest_distance(np.repeat(x[None], len(tri), 0), tri[:, 0], tri[:, 1], tri[:, 2]).min()
+                      for x in X])
+    inside = brute < reach
+    assert inside.sum() > 50 and (~inside).sum() > 20
+    assert np.allclose(dist[inside], brute[inside], rtol=1e-12, atol=0)
+    assert np.all(dist[~inside] >= reach[~inside])
