@@ -425,6 +425,37 @@ def grouped_for_plot(these: list[Profile]) -> list[Profile]:
     return keep + [merged]
 
 
+#: The faint per-face line may run this far above the highest bold value before it is cut at the axis top: a
+#: single grain on a small face (angledDuct's inlet duct: 455 against bins of at most 45) would otherwise set the
+#: scale and flatten the bins, which are the profile to read.  (The cylinder's faint peaks are 2.6x its bins: not
+#: cut.)
+FAINT_HEADROOM = 3.0
+
+
+def _finite_max(values) -> float:
+    """The largest finite value, 0 for none (a bin without faces is NaN)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    return float(v.max()) if v.size else 0.0
+
+
+def _clip_faint_lines(ax, faint, bold_top) -> float:
+    """Sets the left axis to show the bold lines whole and the faint ones up to FAINT_HEADROOM x the bold top;
+    marks each faint value cut there with a faint triangle at the top edge. Returns the highest value cut (0
+    when nothing is)."""
+    highest = max((_finite_max(y) for _, y, _ in faint), default=0.0)
+    if bold_top <= 0.0 or highest <= FAINT_HEADROOM * bold_top:
+        return 0.0
+    top = FAINT_HEADROOM * bold_top
+    ax.set_ylim(0.0, top)
+    for x, y, colour in faint:
+        cut = y > top
+        if cut.any():
+            ax.plot(x[cut], np.full(int(cut.sum()), 0.97 * top), ls="none", marker="^", ms=5, color=colour,
+                    alpha=0.6, clip_on=False)
+    return highest
+
+
 def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=None) -> list[Profile]:
     """Deposit per area along each wall line (solid) and impacts per area (dashed, right axis); PNG at
     ``path`` and the data as ``deposition_profile.csv`` beside it (or at ``csv_path``).
@@ -468,6 +499,7 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
         left = decade_scale(np.concatenate([q.columns.get(field, np.zeros(1)) for q in these]))
         right = decade_scale(np.concatenate([q.columns.get(second, np.zeros(1)) for q in these]))
         binned_walls = []  # (bins, stuck per bin) of each binned wall
+        bold_top, faint = 0.0, []  # the highest bold (or unbinned) value; the faint lines (x, y, colour)
         for i, p in enumerate(these):
             x = p.angle if kind == "angle" else p.s / factor
             colour = colours[i % len(colours)]
@@ -475,19 +507,25 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
             edges, binned = binned_profile(p, [field, second], factor)
             grey = "0.55" if len(these) == 1 else colour  # one wall: impacts in grey; several: in its colour
             if edges is not None:  # per face, faint; its bins bold
-                ax.plot(x, p.columns.get(field, np.zeros_like(x)) / 10.0**left, color=colour, lw=0.8, alpha=0.35)
+                y = p.columns.get(field, np.zeros_like(x)) / 10.0**left
+                ax.plot(x, y, color=colour, lw=0.8, alpha=0.35)
+                faint.append((x, y, colour))
                 ax.stairs(binned[field] / 10.0**left, edges, color=colour, lw=2.0, baseline=None)
+                bold_top = max(bold_top, _finite_max(binned[field]) / 10.0**left)
                 if second in binned:
                     twin.stairs(binned[second] / 10.0**right, edges, color=grey, lw=1.0, ls="--", baseline=None)
                 binned_walls.append((len(edges) - 1, float(np.sum(p.columns.get("stuck", 0.0))) / (len(edges) - 1)))
             else:
-                ax.plot(x, p.columns.get(field, np.zeros_like(x)) / 10.0**left, color=colour, lw=1.8)
+                y = p.columns.get(field, np.zeros_like(x)) / 10.0**left
+                ax.plot(x, y, color=colour, lw=1.8)
+                bold_top = max(bold_top, _finite_max(y))
                 if second in p.columns:
                     twin.plot(x, p.columns[second] / 10.0**right, color=grey, lw=1.0, ls="--")
             handles.append(Line2D([], [], color=colour, lw=1.8, label=label))
         # the line styles, one entry each (a solid black "left" entry beside a bold black "bins" one read as two
         # curves that the plot does not have): bold = the left axis's field in bins, faint = per row, dashed = right
         name = field.replace("_", " ")
+        clipped = _clip_faint_lines(ax, faint, bold_top)
         if binned_walls:
             handles.append(Line2D([], [], color="k", lw=2.0, label=(
                 f"{name} (left), in {', '.join(str(b) for b, _ in binned_walls)} even bins "
@@ -495,7 +533,9 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
             widths = {q.row_width for q in these}
             row = ("per wall face" if widths == {None} else
                    f"per {max(w for w in widths if w) / factor:.2g} {unit} of duct")
-            handles.append(Line2D([], [], color="k", lw=0.8, alpha=0.35, label=f"{name} {row}"))
+            cut = f" (triangles: cut at the top, up to {clipped:.3g})" if clipped else ""
+            handles.append(Line2D([], [], color="k", lw=0.8, alpha=0.35, marker="^" if clipped else None, ms=5,
+                                  label=f"{name} {row}{cut}"))
         else:
             handles.append(Line2D([], [], color="k", lw=1.8, label=name + " (left)"))
         handles.append(Line2D([], [], color="0.55" if len(these) == 1 else "k", lw=1.0, ls="--",

@@ -253,6 +253,38 @@ def test_plot_profiles_png_and_csv(tmp_path):
     assert {"patch", "chain", "s_m", "angle_deg", "area_m2", "stuck_mass_kg", "impacts"} <= set(rows[0])
 
 
+def test_a_faint_spike_does_not_flatten_the_bins(tmp_path, monkeypatch):
+    """One face holding 100x the deposit of its neighbours (a single grain on a small face: angledDuct's inlet
+    duct, 455 against bins of at most 45): the left axis shows the bold bins whole and the faint line up to
+    FAINT_HEADROOM x the highest bin; the cut values are marked at the top and named in the legend. Without the
+    spike nothing is cut and the axis shows every line."""
+    import coupling.pictures.profiles as profiles
+
+    figures = []
+    monkeypatch.setattr(profiles, "save", lambda fig, path: figures.append(fig))
+    dep = channel(n=2000)  # 40 bins of ~50 faces: the spike lifts its bin ~3x
+    for spike in (False, True):
+        if spike:
+            i = int(np.argmax(dep.cell_data["stuck_mass_per_area"]))
+            for name in ("stuck_mass_per_area", "stuck_mass"):
+                values = np.asarray(dep.cell_data[name]).copy()
+                values[i] *= 100.0
+                dep.cell_data[name] = values
+        plot_profiles(dep, tmp_path / "profile.png")
+        ax = figures[-1].axes[0]
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        top = ax.get_ylim()[1]
+        bold = max(float(np.nanmax(s.get_data()[0])) for s in ax.patches if hasattr(s, "get_data"))
+        faint = max(float(np.nanmax(line.get_ydata())) for line in ax.get_lines())
+        if not spike:
+            assert faint <= top and not any("cut at the top" in x for x in labels)
+        else:
+            assert np.isclose(top, profiles.FAINT_HEADROOM * bold)
+            assert faint > 5 * top  # without the cut the spike set the scale, the bins in its lowest fifth
+            assert labels[3].startswith("stuck mass per area per wall face (triangles: cut at the top, up to ")
+            assert len(labels) == 2 + 3  # no entry more: the legend's room is laid out before drawing
+
+
 def test_binned_profile_is_the_area_weighted_mean_of_its_faces():
     """The bold curve of a profile: even bins of the arc length, as many as give ~8 stuck particles each (8 to
     40), each the area-weighted mean of its faces (here the channel's faces of uneven length, so the mean of the
