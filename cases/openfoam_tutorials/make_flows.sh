@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Compute seven OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
+# Compute OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
 #
 #   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|
 #                                           aerofoilNACA0012|all]                              (default: all)
 #   cases/openfoam_tutorials/make_flows.sh motorBike      # not in 'all': ~15 min
 #   cases/openfoam_tutorials/make_flows.sh mixerVessel2D  # not in 'all': its mesh needs m4 (apt-get install -y m4)
+#   cases/openfoam_tutorials/make_flows.sh angledDuct     # not in 'all': its mesh needs m4 too
 #
 # For each case: copy incompressible/simpleFoam/<name> (squareBendHot: compressible/rhoSimpleFoam/squareBend)
 # from the installed tutorials into run/<name>/, blockMesh (airFoil2D ships its mesh: none) + simpleFoam
@@ -30,6 +31,8 @@
 #               residualControl after ~670 iterations (~35 s)
 #   mixerVessel2D: as its Allrun (m4 of its blockMeshDict.m4, blockMesh; 3 072 hexahedra one cell thick in z),
 #               simpleFoam with its MRF rotor to endTime 500 (~2 s)
+#   angledDuct: compressible/rhoSimpleFoam/angledDuctExplicitFixedCoeff as its Allrun (m4 of its blockMeshDict.m4,
+#               blockMesh; 22 000 hexahedra), rhoSimpleFoam: stops on residualControl after ~660 iterations (~35 s)
 #   motorBike : as its Allrun (surfaceFeatureExtract, blockMesh, snappyHexMesh with layers, potentialFoam -writephi
 #               for the initial field, simpleFoam k-omega SST to endTime 500), but serial: 353 525 cells, ~4 min of
 #               meshing and ~11 min of simpleFoam (MOTORBIKE_END_TIME to change it)
@@ -82,8 +85,8 @@ run_case() {  # name endTime write_all [mesh] [tutorial folder] [solver and its 
         checkMesh > log.checkMesh 2>&1 || true  # (it fails the mesh on 14 highly skewed faces only)
         rm -rf 0 && cp -r 0.orig 0
         potentialFoam -writephi > log.potentialFoam 2>&1  # the initial field, as its Allrun
-    elif [ "$mesh" = m4 ]; then  # mixerVessel2D, as its makeMesh: the blockMeshDict is an m4 template
-        command -v m4 >/dev/null || { echo "m4 not found (apt-get install -y m4): mixerVessel2D's mesh needs it" >&2; exit 1; }
+    elif [ "$mesh" = m4 ]; then  # mixerVessel2D, angledDuct, as their Allrun: the blockMeshDict is an m4 template
+        command -v m4 >/dev/null || { echo "m4 not found (apt-get install -y m4): $name's mesh needs it" >&2; exit 1; }
         m4 system/blockMeshDict.m4 > system/blockMeshDict
         blockMesh > log.blockMesh 2>&1
         checkMesh > log.checkMesh 2>&1
@@ -137,6 +140,7 @@ case "$what" in
     cyclone)    run_case cyclone "" no cyclone "$ROOT/lagrangian/MPPICFoam/cyclone" ;;
     motorBike)  run_case motorBike "${MOTORBIKE_END_TIME:-500}" no motorBike "$TUT/motorBike" ;;
     mixerVessel2D) run_case mixerVessel2D "" no m4 ;;
+    angledDuct) run_case angledDuct "" no m4 "$ROOT/compressible/rhoSimpleFoam/angledDuctExplicitFixedCoeff" rhoSimpleFoam ;;
     aerofoilNACA0012) run_case aerofoilNACA0012 "" no extrudeMesh "$ROOT/compressible/rhoSimpleFoam/aerofoilNACA0012" \
                    "rhoSimpleFoam -noFunctionObjects" ;;
     all)        run_case pitzDaily "${PITZDAILY_END_TIME:-}" yes
@@ -148,7 +152,7 @@ case "$what" in
                 run_case cyclone "" no cyclone "$ROOT/lagrangian/MPPICFoam/cyclone"
                 run_case aerofoilNACA0012 "" no extrudeMesh "$ROOT/compressible/rhoSimpleFoam/aerofoilNACA0012" \
                     "rhoSimpleFoam -noFunctionObjects" ;;
-    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|aerofoilNACA0012|motorBike|mixerVessel2D|all]" >&2
+    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|aerofoilNACA0012|motorBike|mixerVessel2D|angledDuct|all]" >&2
        exit 2 ;;
 esac
 echo "total wall time: $(dt "$start" "$(now)") s"
