@@ -69,6 +69,12 @@ LOST_REASONS = {
     LOST_NONFINITE: "non-finite velocity or step (NaN/inf)",
     LOST_PERIODIC: "the periodic image of the point where it left through a periodic patch is not inside the mesh",
 }
+#: A contact found on a step's straight displacement whose velocity there leaves the wall is not an impact: the
+#: curved path left the wall first (a grain of tau << dt just rebounded, carried back by the gas: angledDuct's
+#: 1 um dust sent 5 069 such "impacts" of 7 419 to the wall model, 212 in a row for one grain).  The particle goes
+#: to that point and goes on with steps of half the last, doubled again after each clear step; after this many
+#: in a row the contact goes to the wall model as before.
+MAX_RECEDING = 64
 # boundary types
 PERIODIC_INSET = 4e-12  # a periodic image's barycentric step toward its tet's centroid: ~1e-12, 1e-13 m in 0.1 m
 # PERIODIC + j: a face of a periodic patch whose crossing maps by row j of the table ptab (tracking/periodic.py)
@@ -165,6 +171,8 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
         st = ACTIVE
         taur = np.inf
         tri = -1
+        dtcap = np.inf  # after a receding contact: the step's cap (MAX_RECEDING)
+        nrec = 0
         profile = prof.shape[0] > 0
         c0 = c1 = c2 = 0
         # turbulent dispersion (IP_DISP 0 off, 1 DRW, 2 CRW): per-particle state u' (DRW) or eta (CRW), time left
@@ -370,6 +378,8 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
             if tau < np.inf:
                 dt = min(dt, taulim * tau)
             dt = min(dt, maxdt)
+            if dtcap < dt:
+                dt = dtcap
             if brown:  # the rms random displacement of the step within courant of the cell (tracking/brownian.py)
                 dt = min(dt, step_limit(s2b, tau, courant * L))
             if disp > 0:  # end the step at the eddy's end (DRW); resolve the Lagrangian time (CRW)
@@ -681,6 +691,9 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                 ns += 1
                 if not slid:  # a step clear of the wall: the next contact calls the wall model again
                     nc = 0
+                if dtcap < np.inf:
+                    dtcap *= 2.0
+                    nrec = 0
                 continue
             # contact or escape at fraction f of the step
             tc = f * dt
@@ -701,6 +714,13 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                 Tp, tleft, du0, du1, du2, ecount = _scalar_states(tc, therm, Tp, Tg, tauT, disp, tleft, tl_crw, du0,
                                                                   du1, du2, cw, rkey, ecount)
             t += tc
+            if event == 1 and nrec < MAX_RECEDING and v[0] * nrm[0] + v[1] * nrm[1] + v[2] * nrm[2] >= 0.0:
+                nrec += 1  # receding: not an impact (MAX_RECEDING)
+                dtcap = 0.5 * dt
+                for q in range(3):
+                    x[q] = xs[q]
+                k = _nudge(F, nbr, near_wall, k, x, nrm, r, tetL[k], lam, dl, tmp3)
+                continue
             ev_tri[p] = ctri
             for q in range(3):
                 ev_pos[p, q] = xs[q]

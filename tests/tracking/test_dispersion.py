@@ -126,7 +126,7 @@ def off_case_runs(tracking):
 
 
 def test_dispersion_off_gives_the_old_trajectories():
-    """The tracks of the tracker before dispersion (1123 and 549 wall impacts, SN drag with gravity /
+    """The tracks of the tracker before dispersion (1396 and 671 wall impacts, SN drag with gravity /
     Saffman-Mei lift, Magnus and rotational drag, analytic2 and adaptive): every step count, fate and impact
     count exactly, the end states to round-off.
 
@@ -140,7 +140,14 @@ def test_dispersion_off_gives_the_old_trajectories():
     "a2" slide out along the edge where the -y and +z walls meet, and the slide no longer leaves them a velocity
     into the first of the two walls (0.39 m/s into +z before). Their end velocities and times in the file are
     those of the new rule (times 4e-6 to 1e-4 s earlier); their steps, fates and positions, and every other
-    particle, are as written by 32e990f."""
+    particle, are as written by 32e990f.
+
+    A second (2026-12-17, tracking/push.py MAX_RECEDING): a contact whose velocity leaves the wall is no longer an
+    impact.  The old run sent 530 of its 1123 "a2" impacts and 260 of 549 "ad" ones to the wall model receding,
+    and the Restitution wall turned them into the wall.  Exactly the 53 "a2" and 26 "ad" particles that had such
+    contacts changed; their rows (steps, positions, velocities, times) and the impact counts (1123 -> 1396,
+    549 -> 671: they bounce on instead of being pushed into the wall and sliding) are the new code's.  Every fate
+    is unchanged, and every other particle is as written by 32e990f."""
     import tracking
     import tracking.meshgen  # noqa: F401
 
