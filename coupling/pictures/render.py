@@ -336,7 +336,7 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     axis_box, axis_counts = _axis_box(focus)
     corners, size = _fit_corners(focus, flow, up)
     if flow is not None:
-        _flow_arrow(pv, plotter, flow, corners[:-3], up, size)
+        _flow_arrow(pv, plotter, flow, corners[:-3], up, size, direction)
     else:
         notes.append("flow direction not in the map")
     aspect = window_size[0] / window_size[1]
@@ -500,15 +500,28 @@ def _fit_corners(focus, flow, up) -> tuple[np.ndarray, float]:
     return corners, size
 
 
-def _flow_arrow(pv, plotter, flow, corners, up, size) -> None:
+def _flow_arrow(pv, plotter, flow, corners, up, size, direction) -> None:
     """An arrow along the mean inlet flow, above the wall on the screen from its upstream end, labelled
     'flow' (where ``_fit_corners`` placed it)."""
     tail, length = _arrow_place(flow, corners, up, size)
     plotter.add_mesh(pv.Arrow(start=tail, direction=flow, scale=length, tip_length=0.3, tip_radius=0.1,
                               shaft_radius=0.035), color=FLOW_ARROW)
-    plotter.add_point_labels(np.array([tail + 0.5 * length * flow + 0.04 * size * up]), ["flow"], font_size=16,
-                             bold=True, text_color=FLOW_ARROW, shape=None, show_points=False, always_visible=True,
-                             justification_horizontal="center", justification_vertical="bottom")
+    point, across, along = _arrow_label_place(flow, tail, length, up, np.cross(up, direction), size)
+    plotter.add_point_labels(np.array([point]), ["flow"], font_size=16, bold=True, text_color=FLOW_ARROW,
+                             shape=None, show_points=False, always_visible=True,
+                             justification_horizontal=across, justification_vertical=along)
+
+
+def _arrow_label_place(flow, tail, length, up, right, size):
+    """Where the arrow's label goes: (point, horizontal and vertical justification). Above the arrow's middle,
+    unless the arrow runs within 45° of the screen's vertical, where a label above its middle sat on the shaft
+    and the head (OpenFOAM's TJunction seen from above: "flow" under the arrowhead); then beside it, to the
+    right."""
+    middle = tail + 0.5 * length * np.asarray(flow, float)
+    s_up, s_right = float(flow @ up), float(flow @ right)
+    if abs(s_up) > abs(s_right):
+        return middle + 0.06 * size * right, "left", "center"
+    return middle + 0.04 * size * up, "center", "bottom"
 
 
 def _fit_height(corners, direction, up, parallel: bool, aspect: float, width: float = 0.85) -> float:
@@ -651,10 +664,15 @@ def _thin_labels(count: int, room: int) -> int:
     return 2
 
 
+#: An axis shorter than this on screen is left out: its two end labels and its title would pile up (OpenFOAM's
+#: TJunction, a duct 20 mm deep seen from 25° off its depth: "20", "0" and "z [mm]" in 10 pixels).
+MIN_AXIS_PX = 48
+
+
 def _axes(plotter, box, counts, direction, up, pixels: float, unit: str) -> None:
     """Cube axes on ``box`` (round ticks), titled with the length unit, a label every 60 pixels at most; an
-    axis seen nearly end-on (a 2-D section's thin axis, a 3-D axis within 25° of the line of sight) is left
-    out: its labels would pile up."""
+    axis seen nearly end-on (a 2-D section's thin axis, a 3-D axis within 25° of the line of sight) or shorter
+    than MIN_AXIS_PX on screen is left out: its labels would pile up."""
     size = float(np.ptp(box, axis=1).max())
     right = np.cross(up, direction)
     kwargs = {}
@@ -663,7 +681,8 @@ def _axes(plotter, box, counts, direction, up, pixels: float, unit: str) -> None
         on_screen = np.hypot(along @ up, along @ right) * pixels
         kwargs[f"{name}title"] = f"{name} [{unit}]"
         kwargs[f"n_{name}labels"] = _thin_labels(counts[i], int(on_screen // 60) + 1)
-        if abs(direction[i]) > np.cos(np.radians(25.0)) or box[i, 1] - box[i, 0] < 1e-6 * size:
+        if (abs(direction[i]) > np.cos(np.radians(25.0)) or box[i, 1] - box[i, 0] < 1e-6 * size
+                or on_screen < MIN_AXIS_PX):
             kwargs[f"show_{name}axis"] = False
     # a 2-D section (parallel projection) needs VTK's 2-D axis mode: its 3-D mode scales the labels up
     flat = plotter.camera.parallel_projection

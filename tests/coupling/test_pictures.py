@@ -695,6 +695,27 @@ def test_an_axis_left_out_draws_no_labels_ticks_or_title():
     plotter.close()
 
 
+@pytest.mark.parametrize("depth, shown", [(0.05, False), (1.5, True)])
+def test_an_axis_too_short_on_screen_is_left_out(depth, shown):
+    """A thin 3-D duct seen from 40° off its depth (OpenFOAM's TJunction: 20 mm deep in a 440 mm picture): its
+    depth axis spans a few pixels, and its end labels and title piled up there; under MIN_AXIS_PX it is left out
+    as an end-on axis is. The same view of a deep box keeps it."""
+    import coupling.pictures.render as R
+
+    plotter = pv.Plotter(off_screen=True, window_size=(600, 450))
+    box = np.array([[-2.0, 2.0], [-2.0, 2.0], [0.0, depth]])
+    tilt = np.radians(40.0)
+    direction = np.array([0.0, np.sin(tilt), np.cos(tilt)])  # |direction_z| 0.77: not end-on
+    up = np.array([0.0, np.cos(tilt), -np.sin(tilt)])
+    pixels = 90.0  # per metre: z of 0.05 m is 0.05 sin(40°) 90 = 3 px on screen, of 1.5 m 87 px
+    R._axes(plotter, box, [5, 5, 3], direction, up, pixels, "m")
+    cube = plotter.renderer.cube_axes_actor
+    assert cube.GetXAxisLabelVisibility() and cube.GetYAxisLabelVisibility()
+    assert bool(cube.GetZAxisLabelVisibility()) == shown
+    assert (cube.GetZTitle() == "z [m]") == shown
+    plotter.close()
+
+
 def test_labels_thin_to_both_ends_only_when_the_ticks_would_crowd():
     """render._thin_labels keeps a 3-D axis's labels evenly spaced from end to end: the fewest skips that fit the
     room (9 ticks in room for 6: every other one). 8 ticks have 7 intervals, which thin only to the two ends: the
@@ -838,3 +859,24 @@ def test_a_profile_without_a_flow_direction_says_where_it_is_measured_from(tmp_p
     dep.field_data["flow_direction"] = np.zeros(3)
     plot_profiles(dep, tmp_path / "closed.png")
     assert seen == [None, "-x"] and real("arc_length", "mm", "-x") == "arc length from the end at -x [mm]"
+
+
+@pytest.mark.parametrize("screen_up", [True, False])
+def test_the_flow_label_keeps_off_its_arrow(screen_up):
+    """render._arrow_label_place: an arrow running up the screen (OpenFOAM's TJunction seen from above) gets its
+    label beside it, clear of the shaft and the head, left-justified; a level arrow gets it above its middle."""
+    from coupling.pictures.render import _arrow_label_place
+
+    up, right = np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0])
+    flow = np.array([0.2, 0.98, 0.0]) if screen_up else np.array([0.98, 0.2, 0.0])
+    flow /= np.linalg.norm(flow)
+    tail, length, size = np.zeros(3), 1.0, 10.0
+    point, across, along = _arrow_label_place(flow, tail, length, up, right, size)
+    middle = 0.5 * length * flow
+    if screen_up:
+        assert (across, along) == ("left", "center")
+        assert (point - middle) @ right >= 0.05 * size  # to the right of the shaft's middle
+        assert abs((point - middle) @ up) < 1e-12
+    else:
+        assert (across, along) == ("center", "bottom")
+        assert (point - middle) @ up > 0.0 and abs((point - middle) @ right) < 1e-12
