@@ -2,7 +2,7 @@
 # Compute OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
 #
 #   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|
-#                                           aerofoilNACA0012|all]                              (default: all)
+#                                           aerofoilNACA0012|TJunction|all]                    (default: all)
 #   cases/openfoam_tutorials/make_flows.sh motorBike      # not in 'all': ~15 min
 #   cases/openfoam_tutorials/make_flows.sh mixerVessel2D  # not in 'all': its mesh needs m4 (apt-get install -y m4)
 #   cases/openfoam_tutorials/make_flows.sh angledDuct     # not in 'all': its mesh needs m4 too
@@ -33,6 +33,9 @@
 #               simpleFoam with its MRF rotor to endTime 500 (~2 s)
 #   angledDuct: compressible/rhoSimpleFoam/angledDuctExplicitFixedCoeff as its Allrun (m4 of its blockMeshDict.m4,
 #               blockMesh; 22 000 hexahedra), rhoSimpleFoam: stops on residualControl after ~660 iterations (~35 s)
+#   TJunction : incompressible/pimpleFoam/RAS/TJunction as it is (blockMesh; 3 875 hexahedra), pimpleFoam to its
+#               endTime 1.5 s (~11 s): a transient run whose inlet total pressure ramps from 10 to 40 m2/s2 over
+#               the first second, frozen at its last time
 #   motorBike : as its Allrun (surfaceFeatureExtract, blockMesh, snappyHexMesh with layers, potentialFoam -writephi
 #               for the initial field, simpleFoam k-omega SST to endTime 500), but serial: 353 525 cells, ~4 min of
 #               meshing and ~11 min of simpleFoam (MOTORBIKE_END_TIME to change it)
@@ -141,6 +144,7 @@ case "$what" in
     motorBike)  run_case motorBike "${MOTORBIKE_END_TIME:-500}" no motorBike "$TUT/motorBike" ;;
     mixerVessel2D) run_case mixerVessel2D "" no m4 ;;
     angledDuct) run_case angledDuct "" no m4 "$ROOT/compressible/rhoSimpleFoam/angledDuctExplicitFixedCoeff" rhoSimpleFoam ;;
+    TJunction)  run_case TJunction "" no blockMesh "$ROOT/incompressible/pimpleFoam/RAS/TJunction" pimpleFoam ;;
     aerofoilNACA0012) run_case aerofoilNACA0012 "" no extrudeMesh "$ROOT/compressible/rhoSimpleFoam/aerofoilNACA0012" \
                    "rhoSimpleFoam -noFunctionObjects" ;;
     all)        run_case pitzDaily "${PITZDAILY_END_TIME:-}" yes
@@ -151,8 +155,9 @@ case "$what" in
                     "rhoSimpleFoam -noFunctionObjects"
                 run_case cyclone "" no cyclone "$ROOT/lagrangian/MPPICFoam/cyclone"
                 run_case aerofoilNACA0012 "" no extrudeMesh "$ROOT/compressible/rhoSimpleFoam/aerofoilNACA0012" \
-                    "rhoSimpleFoam -noFunctionObjects" ;;
-    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|aerofoilNACA0012|motorBike|mixerVessel2D|angledDuct|all]" >&2
+                    "rhoSimpleFoam -noFunctionObjects"
+                run_case TJunction "" no blockMesh "$ROOT/incompressible/pimpleFoam/RAS/TJunction" pimpleFoam ;;
+    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|aerofoilNACA0012|motorBike|mixerVessel2D|angledDuct|TJunction|all]" >&2
        exit 2 ;;
 esac
 echo "total wall time: $(dt "$start" "$(now)") s"
