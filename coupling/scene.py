@@ -550,7 +550,9 @@ def load_scene(path, overrides: dict | None = None) -> Scene:
                 table["surrogate_file"] = (base / table["surrogate_file"]).resolve()
             if table["model"] in ("dem", "dem_surrogate", "critical_velocity", "osu"):
                 if not table["material"]:
-                    raise SceneError(f"[wall] model {table['model']!r} needs a wall 'material'")
+                    known = ", ".join(m.name for m in library.materials.values())
+                    raise SceneError(f"[wall] model {table['model']!r} needs a wall 'material' (known: {known}, or "
+                                     f"your own in [materials.NAME], docs/scenes.md)")
                 library.material(table["material"])
     except InputError as exc:
         raise SceneError(str(exc)) from None

@@ -198,6 +198,7 @@ def test_cli_run_and_show(tmp_path, capsys):
     (('walls = ["cylinder"]', 'walls = ["blade"]'), "blade"),
     (('model = "dem"', 'model = "magic"'), "model"),
     (('material = "hot_ard"', 'material = "cheese"'), "cheese"),
+    (('model = "dem"\nmaterial = "alumina"', 'model = "dem"'), "needs a wall 'material' (known: "),  # names them
 ])
 def test_bad_scene_is_a_clear_error(tmp_path, capsys, edit, words):
     src = ROOT / "cases/cylinder_crossflow"
