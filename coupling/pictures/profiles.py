@@ -73,6 +73,8 @@ class Profile:
     length: float = 0.0                           # chain length [m] (circumference for closed chains)
     radius: float | None = None
     row_width: float | None = None                # [m] rows of even width (a duct's distance), else per face
+    where: np.ndarray | None = None               # a 2-D chain's place [m]: open, its start and end (2, 3); closed,
+    #                                               its centroid (1, 3); what names it when a wall has several
 
     def coordinate(self) -> np.ndarray:
         return self.angle if self.kind == "angle" else self.s
@@ -182,9 +184,11 @@ def _profiles_2d(dep, axis: int, flow) -> list[Profile]:
             s_mid = np.concatenate([[0.0], np.cumsum(seg_len)])[:-1] + 0.5 * seg_len
             total = float(seg_len.sum())
             angle, radius, kind = None, None, "arc_length"
+            where = xyz.mean(axis=0)[None] if closed else xyz[[0, -1]]
             if not closed:
                 if xyz[-1] @ f < xyz[0] @ f - 1e-9 * size:  # measure from the upstream end
                     s_mid = total - s_mid
+                    where = where[::-1]
             else:
                 uv = np.column_stack([xyz @ f, xyz @ across])
                 centre, r, rms = _fit_circle(uv[:-1])
@@ -202,7 +206,7 @@ def _profiles_2d(dep, axis: int, flow) -> list[Profile]:
             cols = _columns(dep, row, len(edges), areas)
             order = np.argsort(angle if angle is not None else s_mid, kind="stable")
             out.append(Profile(names[p], k, kind, s_mid[order], None if angle is None else angle[order],
-                               {c: v[order] for c, v in cols.items()}, total, radius))
+                               {c: v[order] for c, v in cols.items()}, total, radius, where=where))
     return out
 
 
@@ -432,6 +436,33 @@ def grouped_for_plot(these: list[Profile]) -> list[Profile]:
 FAINT_HEADROOM = 3.0
 
 
+def _chain_label(p: Profile, axis: int, unit: str, factor: float) -> str:
+    """A line of a wall that a 2-D section cuts into several (mixerVessel2D's stator: its ring's arcs and each side
+    of its four baffles), named by where it runs in the section's two axes: "stator (x, y): (-100, 0) to (-75, 0)
+    mm" from the end its arc length starts at, or "around (...)" for a closed one (the x label names the two
+    axes); "(chain k)" named none."""
+    if p.where is None or axis < 0:
+        return f"{p.patch} (chain {p.chain})"
+    a, b = [i for i in range(3) if i != axis]
+    def num(v):  # (rounded: a float32 wall at 0 is -1e-17, and -0 would read "-0")
+        return f"{round(float(v) / factor, 6) + 0.0:.3g}".replace("-", "\u2212")
+
+    pts = [f"({num(w[a])}, {num(w[b])})" for w in p.where]
+    where = f"around {pts[0]}" if len(pts) == 1 else f"{pts[0]}\u2192{pts[1]}"
+    return f"{p.patch} {where} {unit}"
+
+
+def _fit_legend(fig, ax, handles) -> None:
+    """The legend under the axes in two columns, at 8 pt or smaller until it fits the figure's width (long wall
+    names beside the bins' entry ran off both sides: mixerVessel2D's six named baffle sides)."""
+    renderer = fig.canvas.get_renderer()
+    for size in (8.0, 7.5, 7.0, 6.5, 6.0):
+        legend = ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=size,
+                           frameon=False)
+        if legend.get_window_extent(renderer).width <= 0.98 * fig.bbox.width:
+            return
+
+
 def _finite_max(values) -> float:
     """The largest finite value, 0 for none (a bin without faces is NaN)."""
     v = np.asarray(values, float)
@@ -503,7 +534,7 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
         for i, p in enumerate(these):
             x = p.angle if kind == "angle" else p.s / factor
             colour = colours[i % len(colours)]
-            label = f"{p.patch} (chain {p.chain})" if p.patch in several else p.patch
+            label = _chain_label(p, thin_axis(dep), unit, factor) if p.patch in several else p.patch
             edges, binned = binned_profile(p, [field, second], factor)
             grey = "0.55" if len(these) == 1 else colour  # one wall: impacts in grey; several: in its colour
             if edges is not None:  # per face, faint; its bins bold
@@ -540,7 +571,10 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
             handles.append(Line2D([], [], color="k", lw=1.8, label=name + " (left)"))
         handles.append(Line2D([], [], color="0.55" if len(these) == 1 else "k", lw=1.0, ls="--",
                               label=second.replace("_", " ") + " (right)"))
-        ax.set_xlabel(_x_label(kind, unit, reference))
+        named = [p for p in these if p.patch in several and p.where is not None and thin_axis(dep) >= 0]
+        pair = "".join("xyz"[i] for i in range(3) if i != thin_axis(dep))
+        ax.set_xlabel(_x_label(kind, unit, reference)
+                      + (f"; a wall's lines named by their ends ({pair[0]}, {pair[1]})" if named else ""))
         ax.set_ylabel(scaled_label(field_label(field), left))
         twin.set_ylabel(scaled_label(field_label(second), right))
         ax.set_ylim(bottom=0.0)
@@ -550,8 +584,7 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
             ax.set_xticks(np.arange(-180, 181, 45))
         ax.grid(True, alpha=0.3)
         # under the axes: a legend inside would hide the peaks it names
-        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2,
-                  fontsize=8, frameon=False)
+        _fit_legend(fig, ax, handles)
     injected, stuck = particle_counts(dep)
     count = f": {stuck:,} of {injected:,} particles stuck" if injected else ""
     axes[0].set_title(f"deposit along the walls{count}", fontsize=11)

@@ -880,3 +880,22 @@ def test_the_flow_label_keeps_off_its_arrow(screen_up):
     else:
         assert (across, along) == ("center", "bottom")
         assert (point - middle) @ up > 0.0 and abs((point - middle) @ right) < 1e-12
+
+
+def test_the_lines_of_a_wall_cut_into_several_are_named_by_where_they_run(tmp_path, monkeypatch):
+    """A wall that the section cuts into several lines (here the channel's two walls as one patch; OpenFOAM's
+    mixerVessel2D: its stator's ring arcs and each side of its baffles): each line's legend entry says where it
+    runs, from the end its arc length starts at, in the section's axes and the plot's unit ("(chain 1)" named
+    nothing)."""
+    import coupling.pictures.profiles as profiles
+
+    figures = []
+    monkeypatch.setattr(profiles, "save", lambda fig, path: figures.append(fig))
+    dep = channel(n=60)
+    dep.cell_data["patch"] = np.zeros(dep.n_cells, np.int64)
+    dep.field_data["patch_names"] = np.array(["wall"])
+    plot_profiles(dep, tmp_path / "profile.png")
+    labels = [t.get_text() for t in figures[0].axes[0].get_legend().get_texts()]
+    walls = sorted(x for x in labels if x.startswith("wall "))
+    assert walls == ["wall (0, 0)\u2192(100, 0) mm", "wall (0, 20)\u2192(100, 20) mm"]
+    assert figures[0].axes[0].get_xlabel().endswith("; a wall's lines named by their ends (x, y)")
