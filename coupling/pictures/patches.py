@@ -15,15 +15,20 @@ import numpy as np
 
 SPECK_PX = 5.0   # faces with a deposit drawn narrower than this (median) are specks
 PATCH_PX = 12.0  # the side of a patch in the picture
+#: ... unless more than this share of the faces have one: then they are a coloured surface, not specks, and are
+#: drawn as they are (OpenFOAM's TJunction with 52 000 of 100 000 grains stuck, on nearly every face, was drawn
+#: in patches under the note "sparse deposit")
+DENSE_SHARE = 0.5
 
 
 def speck_patches(centres, normals, areas, values, px_per_length: float):
     """(values averaged per patch, patch side) when the faces where ``values`` > 0 would be specks at
-    ``px_per_length`` pixels per unit of the coordinates, else None. NaN stays NaN where a patch is all NaN or
-    zero; a patch with any positive value gets its area-weighted mean over all its faces."""
+    ``px_per_length`` pixels per unit of the coordinates and are at most DENSE_SHARE of the faces, else None.
+    NaN stays NaN where a patch is all NaN or zero; a patch with any positive value gets its area-weighted mean
+    over all its faces."""
     values = np.asarray(values, float)
     positive = np.isfinite(values) & (values > 0)
-    if not positive.any() or px_per_length <= 0:
+    if not positive.any() or px_per_length <= 0 or positive.mean() > DENSE_SHARE:
         return None
     width = np.sqrt(np.asarray(areas, float)) * px_per_length
     if np.median(width[positive]) >= SPECK_PX:

@@ -23,6 +23,20 @@ def test_large_faces_are_drawn_as_they_are():
     assert speck_patches(centres, normals, areas, values, px) is None
 
 
+@pytest.mark.parametrize("share, patched", [(0.3, True), (0.6, False), (1.0, False)])
+def test_a_dense_deposit_on_fine_faces_is_drawn_as_it_is(share, patched):
+    """Faces 2 px wide: a deposit on at most DENSE_SHARE of them is specks and goes to patches; on more, the coloured
+    faces make a surface and are drawn as they are (a 100 000-grain run on OpenFOAM's TJunction covered nearly
+    every face and was drawn in patches as a "sparse deposit")."""
+    from coupling.pictures.patches import DENSE_SHARE
+
+    assert 0.3 < DENSE_SHARE <= 0.6
+    centres, normals, areas = plate()
+    rng = np.random.default_rng(4)
+    values = np.where(rng.random(len(areas)) < share, 1.0, 0.0)
+    assert (speck_patches(centres, normals, areas, values, 2.0 * 40) is not None) == patched
+
+
 def test_specks_become_patches_that_keep_the_mass():
     """Faces 2 px wide, patches of PATCH_PX: each face shows its patch's area-weighted mean; the mass over the
     patched faces (value x area) is the mass that stuck; patches without a deposit stay 'no deposit'."""
