@@ -10,6 +10,19 @@ from coupling.injection import WallDistance, _closest_distance
 from tracking import FlowField, meshgen
 
 
+def within_reach_is_exact(walls, X, reach, dist, far):
+    """Against the distance to every wall triangle: exact within reach, never closer than reach beyond it (+inf
+    or exact); more than 50 points within reach and more than ``far`` beyond. Returns the mask within reach."""
+    tri = walls.tri
+    brute = np.array([_closest_distance(np.repeat(x[None], len(tri), 0), tri[:, 0], tri[:, 1], tri[:, 2]).min()
+                      for x in X])
+    inside = brute < reach
+    assert inside.sum() > 50 and (~inside).sum() > far
+    assert np.allclose(dist[inside], brute[inside], rtol=1e-12, atol=0)
+    assert np.all(dist[~inside] >= reach[~inside])
+    return inside
+
+
 @pytest.mark.parametrize("pairs", [coupling.injection.BRUTE_FORCE_PAIRS, 0])  # all distances, the k-d tree
 def test_nearest_wall_is_brute_force_within_reach(pairs, monkeypatch):
     monkeypatch.setattr(coupling.injection, "BRUTE_FORCE_PAIRS", pairs)
@@ -21,14 +34,8 @@ def test_nearest_wall_is_brute_force_within_reach(pairs, monkeypatch):
     X = rng.uniform((-0.2, -0.3, -0.2), (1.2, 0.9, 0.6), (400, 3))
     reach = rng.uniform(0.01, 0.3, len(X))
     dist, patch = walls.nearest(X, reach)
-    tri = walls.tri
-    brute = np.array([_closest_distance(np.repeat(x[None], len(tri), 0), tri[:, 0], tri[:, 1], tri[:, 2]).min()
-                      for x in X])
-    inside = brute < reach
-    assert inside.sum() > 50 and (~inside).sum() > 50
-    assert np.allclose(dist[inside], brute[inside], rtol=1e-12, atol=0)
+    inside = within_reach_is_exact(walls, X, reach, dist, far=50)
     assert np.all(patch[inside] == flow.patch_names.index("-y"))
-    assert np.all(dist[~inside] >= reach[~inside])  # beyond reach: never closer than reach (+inf or exact)
     assert (walls.tree is not None) == (pairs == 0)  # the k-d tree only when the pairs are too many
     far = WallDistance(flow, ["-y"])
     d_far, p_far = far.nearest(X[:, :] + np.array([0.0, 5.0, 0.0]), 0.1)  # all far above the wall
@@ -51,10 +58,4 @@ def test_only_the_walls_near_the_points_are_candidates(monkeypatch):
     monkeypatch.setattr(coupling.injection, "BRUTE_FORCE_PAIRS", len(X) * len(walls.tri) // 4)
     dist, _ = walls.nearest(X, reach)
     assert walls.tree is None  # all the duct's triangles would exceed the limit and build the tree
-    tri = walls.tri
-    brute = np.array([_closest_distance(np.repeat(x[None], len(tri), 0), tri[:, 0], tri[:, 1], tri[:, 2]).min()
-                      for x in X])
-    inside = brute < reach
-    assert inside.sum() > 50 and (~inside).sum() > 20
-    assert np.allclose(dist[inside], brute[inside], rtol=1e-12, atol=0)
-    assert np.all(dist[~inside] >= reach[~inside])
+    within_reach_is_exact(walls, X, reach, dist, far=20)
