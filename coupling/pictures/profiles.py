@@ -438,12 +438,13 @@ FAINT_HEADROOM = 3.0
 
 def _chain_label(p: Profile, axis: int, unit: str, factor: float) -> str:
     """A line of a wall that a 2-D section cuts into several (mixerVessel2D's stator: its ring's arcs and each side
-    of its four baffles), named by where it runs in the section's two axes: "stator (x, y): (-100, 0) to (-75, 0)
-    mm" from the end its arc length starts at, or "around (...)" for a closed one (the x label names the two
-    axes); "(chain k)" named none."""
+    of its four baffles), named by where it runs in the section's two axes: "stator (-100, 0)->(-75, 0) mm" from
+    the end its arc length starts at, or "around (...)" for a closed one (the x label names the two axes);
+    "(chain k)" where it has no place."""
     if p.where is None or axis < 0:
         return f"{p.patch} (chain {p.chain})"
     a, b = [i for i in range(3) if i != axis]
+
     def num(v):  # (rounded: a float32 wall at 0 is -1e-17, and -0 would read "-0")
         return f"{round(float(v) / factor, 6) + 0.0:.3g}".replace("-", "\u2212")
 
