@@ -347,7 +347,7 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     else:
         height = _fit_camera(plotter, corners, direction, up, parallel=axis >= 0, aspect=aspect)
     pixels = window_size[1] / height  # per display length unit, in the focal plane
-    _axes(plotter, axis_box, axis_counts, direction, up, pixels, unit)
+    notes += _axes(plotter, axis_box, axis_counts, direction, up, pixels, unit)
     plotter.add_text(title if title is not None else _default_title(field, dep), position="upper_left",
                      font_size=14, color="black")
     notes = [n for n in notes if n]
@@ -669,23 +669,28 @@ def _thin_labels(count: int, room: int) -> int:
 MIN_AXIS_PX = 48
 
 
-def _axes(plotter, box, counts, direction, up, pixels: float, unit: str) -> None:
+def _axes(plotter, box, counts, direction, up, pixels: float, unit: str) -> list[str]:
     """Cube axes on ``box`` (round ticks), titled with the length unit, a label every 60 pixels at most; an
     axis seen nearly end-on (a 2-D section's thin axis, a 3-D axis within 25° of the line of sight) or shorter
-    than MIN_AXIS_PX on screen is left out: its labels would pile up."""
+    than MIN_AXIS_PX on screen is left out: its labels would pile up. Returns the notes that say, in 3-D, which
+    axis was left out and why: with it the picture no longer shows from which side it is seen (OpenFOAM's
+    angledDuct, drawn from +y with y end-on)."""
     size = float(np.ptp(box, axis=1).max())
     right = np.cross(up, direction)
-    kwargs = {}
+    flat = plotter.camera.parallel_projection
+    kwargs, notes = {}, []
     for i, name in enumerate("xyz"):
         along = np.eye(3)[i] * (box[i, 1] - box[i, 0])
         on_screen = np.hypot(along @ up, along @ right) * pixels
         kwargs[f"{name}title"] = f"{name} [{unit}]"
         kwargs[f"n_{name}labels"] = _thin_labels(counts[i], int(on_screen // 60) + 1)
-        if (abs(direction[i]) > np.cos(np.radians(25.0)) or box[i, 1] - box[i, 0] < 1e-6 * size
-                or on_screen < MIN_AXIS_PX):
+        end_on = abs(direction[i]) > np.cos(np.radians(25.0))
+        if end_on or box[i, 1] - box[i, 0] < 1e-6 * size or on_screen < MIN_AXIS_PX:
             kwargs[f"show_{name}axis"] = False
+            if not flat:
+                notes.append(f"seen from {'+' if direction[i] > 0 else chr(0x2212)}{name}: the {name} axis, end-on, "
+                             f"left out" if end_on else f"the {name} axis left out: too short on screen")
     # a 2-D section (parallel projection) needs VTK's 2-D axis mode: its 3-D mode scales the labels up
-    flat = plotter.camera.parallel_projection
     cube = plotter.show_bounds(bounds=box.ravel(), grid=False, location="outer", ticks="outside",
                                font_size=16 if flat else 11, color="black", fmt="%.4g", use_2d=flat,
                                use_3d_text=False, **kwargs)
@@ -697,6 +702,7 @@ def _axes(plotter, box, counts, direction, up, pixels: float, unit: str) -> None
             getattr(cube, f"Set{axis}AxisMinorTickVisibility")(0)
             getattr(cube, f"Set{axis}Title")(" ")  # (an empty title is a VTK error)
     _clip_around(plotter.camera, box)
+    return notes
 
 
 def _clip_around(camera, box) -> None:

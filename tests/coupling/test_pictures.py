@@ -687,7 +687,8 @@ def test_an_axis_left_out_draws_no_labels_ticks_or_title():
     direction /= np.linalg.norm(direction)
     up -= direction * (up @ direction)
     up /= np.linalg.norm(up)
-    R._axes(plotter, box, [5, 5, 4], direction, up, 90.0, "m")
+    notes = R._axes(plotter, box, [5, 5, 4], direction, up, 90.0, "m")
+    assert notes == ["seen from +z: the z axis, end-on, left out"]  # the picture says from which side
     cube = plotter.renderer.cube_axes_actor
     assert cube.GetXAxisLabelVisibility() and cube.GetYAxisTickVisibility()
     assert not (cube.GetZAxisLabelVisibility() or cube.GetZAxisTickVisibility() or cube.GetZAxisMinorTickVisibility())
@@ -708,7 +709,8 @@ def test_an_axis_too_short_on_screen_is_left_out(depth, shown):
     direction = np.array([0.0, np.sin(tilt), np.cos(tilt)])  # |direction_z| 0.77: not end-on
     up = np.array([0.0, np.cos(tilt), -np.sin(tilt)])
     pixels = 90.0  # per metre: z of 0.05 m is 0.05 sin(40°) 90 = 3 px on screen, of 1.5 m 87 px
-    R._axes(plotter, box, [5, 5, 3], direction, up, pixels, "m")
+    notes = R._axes(plotter, box, [5, 5, 3], direction, up, pixels, "m")
+    assert notes == ([] if shown else ["the z axis left out: too short on screen"])
     cube = plotter.renderer.cube_axes_actor
     assert cube.GetXAxisLabelVisibility() and cube.GetYAxisLabelVisibility()
     assert bool(cube.GetZAxisLabelVisibility()) == shown
