@@ -561,7 +561,8 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
         if binned_walls:
             handles.append(Line2D([], [], color="k", lw=2.0, label=(
                 f"{name} (left), in {', '.join(str(b) for b, _ in binned_walls)} even bins "
-                f"({', '.join(f'{n:.2g}' for _, n in binned_walls)} stuck particles per bin)")))
+                f"({', '.join(f'{n:.2g}' for _, n in binned_walls)} stuck "
+                f"{'particle' if [f'{n:.2g}' for _, n in binned_walls] == ['1'] else 'particles'} per bin)")))
             widths = {q.row_width for q in these}
             row = ("per wall face" if widths == {None} else
                    f"per {max(w for w in widths if w) / factor:.2g} {unit} of duct")

@@ -285,6 +285,30 @@ def test_a_faint_spike_does_not_flatten_the_bins(tmp_path, monkeypatch):
             assert len(labels) == 2 + 3  # no entry more: the legend's room is laid out before drawing
 
 
+def test_one_stuck_particle_per_bin_reads_singular(tmp_path, monkeypatch):
+    """The bins' legend entry counts "1 stuck particle per bin" (OpenFOAM's rotorDisk: 8 grains in 8 bins read "1
+    stuck particles per bin"), and several walls or other counts keep the plural."""
+    import coupling.pictures.profiles as profiles
+
+    figures = []
+    monkeypatch.setattr(profiles, "save", lambda fig, path: figures.append(fig))
+    n = 400  # one open wall of n faces along x (a ribbon one cell thick in z)
+    x = np.linspace(0.0, 0.1, n + 1)
+    points = [[xi, 0.0, z] for xi in x for z in (0.0, 1e-3)]
+    polys = [[2 * i, 2 * i + 1, 2 * i + 3, 2 * i + 2] for i in range(n)]
+    dep = make_map(points, polys, np.full(n, 1e-6), thin=2)
+    for stuck_total, word in ((8, "particle"), (40, "particles")):  # 8 bins at least
+        stuck = np.zeros(dep.n_cells, np.int64)
+        stuck[np.linspace(0, n - 1, stuck_total).astype(int)] = 1
+        dep.cell_data["stuck"] = stuck
+        dep.cell_data["stuck_mass"] = stuck * 1e-12
+        dep.cell_data["stuck_mass_per_area"] = stuck * 1e-12 / np.asarray(dep.cell_data["area"])
+        plot_profiles(dep, tmp_path / "profile.png")
+        labels = [t.get_text() for t in figures[-1].axes[0].get_legend().get_texts()]
+        bins = [x for x in labels if "even bins" in x]
+        assert len(bins) == 1 and bins[0].endswith(f" stuck {word} per bin)"), bins
+
+
 def test_binned_profile_is_the_area_weighted_mean_of_its_faces():
     """The bold curve of a profile: even bins of the arc length, as many as give ~8 stuck particles each (8 to
     40), each the area-weighted mean of its faces (here the channel's faces of uneven length, so the mean of the
