@@ -180,13 +180,14 @@ class _PointMapper:
         return out
 
 
-def _match_surface(surf, mapper, keys):
-    """Boundary face of the mesh for each polygon of the surface (-1: none), and how many matched."""
+def _match_surface(surf, mapper, keys, normals=False):
+    """Boundary face of the mesh for each polygon of the surface (-1: none), how many matched, and with
+    ``normals`` each polygon's area vector by its vertex order (Newell; else None)."""
     from vtkmodules.util.numpy_support import vtk_to_numpy
 
     polys = surf.GetPolys()
     if polys is None or polys.GetNumberOfCells() == 0:
-        return np.zeros(0, dtype=np.int64), 0
+        return np.zeros(0, dtype=np.int64), 0, np.zeros((0, 3))
     start = vtk_to_numpy(polys.GetOffsetsArray()).astype(np.int64)
     conn = vtk_to_numpy(polys.GetConnectivityArray()).astype(np.int64)
     ids = mapper(surf.points)[conn]
@@ -194,7 +195,50 @@ def _match_surface(surf, mapper, keys):
     ok = ~np.any(sk < 0, axis=1)
     faces = np.full(len(sk), -1, dtype=np.int64)
     faces[ok] = _match_rows(keys, sk[ok])
-    return faces, int(np.count_nonzero(faces >= 0))
+    area = None
+    if normals:
+        p = np.asarray(surf.points, dtype=np.float64)[conn]
+        nxt = np.arange(len(conn)) + 1
+        nxt[start[1:] - 1] = start[:-1]
+        area = np.add.reduceat(0.5 * np.cross(p, p[nxt]), start[:-1], axis=0)
+    return faces, int(np.count_nonzero(faces >= 0)), area
+
+
+def _twin_faces(tm) -> np.ndarray | None:
+    """Each boundary face's twin: the other face on the same points, side by side (a baffle split into two
+    patches, OpenFOAM's ``mergeOrSplitBaffles -split``, duplicates its points), else -1; None where no two boundary
+    points coincide (then no face has one).  The twins' vertex ids differ, so matching a patch by the points it
+    coincides with finds one of the two for both patches: annularThermalMixer's rotorBlades_slave got none of
+    its 540 faces, statorBlades 4 007 of the two sides' 4 256, and 574 faces no patch."""
+    ids = np.unique(tm.face_verts)
+    rows = _coordinate_rows(tm.points[ids])
+    first = _RowIndex(rows).find(rows)
+    if np.all(first == np.arange(len(ids))):
+        return None
+    canon = np.arange(len(tm.points))
+    canon[ids] = ids[first]
+    ck = _face_keys(tm.face_vert_start, canon[tm.face_verts])
+    f0 = _RowIndex(ck).find(ck)
+    twin = np.full(len(ck), -1, dtype=np.int64)
+    dup = np.flatnonzero(f0 != np.arange(len(ck)))
+    twin[dup] = f0[dup]
+    twin[f0[dup]] = dup
+    return twin
+
+
+def _side_of_twins(faces, area, twin, face_normal, best):
+    """The matched faces that have a twin, moved to the twin on the patch's side: a patch's polygons face out of
+    the fluid (OpenFOAM's order), the mesh's face normals into it; and to the other twin where that one is
+    already another patch's (a surface of any vertex order: each side still gets one)."""
+    m = np.flatnonzero(faces >= 0)
+    f = faces[m]
+    g = twin[f]
+    has = g >= 0
+    wrong = has & (np.einsum("ij,ij->i", area[m], face_normal[f]) > 0.0)
+    f, g = np.where(wrong, g, f), np.where(wrong, f, g)
+    taken = has & (best[f] == 0.0) & (best[np.where(has, g, f)] > 0.0)
+    faces[m] = np.where(taken, g, f)
+    return faces
 
 
 class FlowField:
@@ -421,7 +465,7 @@ class FlowField:
             diag = float(np.linalg.norm(self.hi - self.lo))
             tol = 1e-4 * np.sqrt(tm.face_area) + 1e-9 * diag
             best = np.full(nf, np.inf)
-            mapper = None
+            mapper = twin = None
             for name, surf in surfaces.items():
                 if name not in names:
                     names.append(name)
@@ -430,8 +474,10 @@ class FlowField:
                 if keys is None:
                     keys = _RowIndex(_face_keys(tm.face_vert_start, tm.face_verts))
                 if mapper is None:
-                    mapper = _PointMapper(tm)
-                faces, n_matched = _match_surface(surf, mapper, keys)
+                    mapper, twin = _PointMapper(tm), _twin_faces(tm)
+                faces, n_matched, area = _match_surface(surf, mapper, keys, normals=twin is not None)
+                if twin is not None:
+                    faces = _side_of_twins(faces, area, twin, tm.face_normal, best)
                 hit = faces[(faces >= 0)]
                 hit = hit[0.0 < best[hit]]
                 best[hit] = 0.0
@@ -441,9 +487,11 @@ class FlowField:
                 cand = np.flatnonzero(best > 0.0)
                 if cand.size == 0:
                     continue
-                _, closest = surf.find_closest_cell(tm.face_centre[cand], return_closest_point=True)
+                cell, closest = surf.find_closest_cell(tm.face_centre[cand], return_closest_point=True)
                 dist = np.linalg.norm(closest - tm.face_centre[cand], axis=1)
                 ok = (dist <= tol[cand]) & (dist < best[cand])
+                if twin is not None:  # of two twins at the surface, only the one on its side (_side_of_twins)
+                    ok &= ~((twin[cand] >= 0) & (np.einsum("ij,ij->i", area[cell], tm.face_normal[cand]) > 0.0))
                 best[cand[ok]] = dist[ok]
                 face_patch[cand[ok]] = names.index(name)
         self.thin_axis = thin_axis(tm.points[: tm.n_orig_points])

@@ -234,11 +234,11 @@ def test_patch_matching_falls_back(change, tmp_path, monkeypatch):
     calls = {"nearest": 0, "geometric": 0}
     match = FL._match_surface
 
-    def counted(surf, mapper, keys):
-        faces, n = match(surf, mapper, keys)
+    def counted(surf, mapper, keys, **kw):
+        faces, n, area = match(surf, mapper, keys, **kw)
         calls["nearest"] += mapper.tree is not None
         calls["geometric"] += n < surf.n_cells
-        return faces, n
+        return faces, n, area
 
     monkeypatch.setattr(FL, "_match_surface", counted)
     flow = FlowField.from_file(path, patch_files=patches, cache=False)
