@@ -204,15 +204,15 @@ def _match_surface(surf, mapper, keys, normals=False):
     return faces, int(np.count_nonzero(faces >= 0)), area
 
 
-def _twin_faces(tm) -> np.ndarray | None:
+def _twin_faces(tm, mapper) -> np.ndarray | None:
     """Each boundary face's twin: the other face on the same points, side by side (a baffle split into two
     patches, OpenFOAM's ``mergeOrSplitBaffles -split``, duplicates its points), else -1; None where no two boundary
     points coincide (then no face has one).  The twins' vertex ids differ, so matching a patch by the points it
     coincides with finds one of the two for both patches: annularThermalMixer's rotorBlades_slave got none of
-    its 540 faces, statorBlades 4 007 of the two sides' 4 256, and 574 faces no patch."""
-    ids = np.unique(tm.face_verts)
-    rows = _coordinate_rows(tm.points[ids])
-    first = _RowIndex(rows).find(rows)
+    its 540 faces, statorBlades 4 007 of the two sides' 4 256, and 574 faces no patch.  ``mapper`` (a
+    _PointMapper of tm) holds the boundary points and their coordinate index already."""
+    ids, exact = mapper.ids, mapper.exact
+    first = exact.find(exact.rows)
     if np.all(first == np.arange(len(ids))):
         return None
     canon = np.arange(len(tm.points))
@@ -474,7 +474,8 @@ class FlowField:
                 if keys is None:
                     keys = _RowIndex(_face_keys(tm.face_vert_start, tm.face_verts))
                 if mapper is None:
-                    mapper, twin = _PointMapper(tm), _twin_faces(tm)
+                    mapper = _PointMapper(tm)
+                    twin = _twin_faces(tm, mapper)
                 faces, n_matched, area = _match_surface(surf, mapper, keys, normals=twin is not None)
                 if twin is not None:
                     faces = _side_of_twins(faces, area, twin, tm.face_normal, best)
