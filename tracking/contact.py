@@ -164,12 +164,8 @@ def sweep(p, D, r, smax, TRI, TN, tlo, thi, g_origin, g_inv_h, g_dims, g_start, 
     lo0, hi0 = min(p0, p0 + smax * D0) - r, max(p0, p0 + smax * D0) + r
     lo1, hi1 = min(p1, p1 + smax * D1) - r, max(p1, p1 + smax * D1) + r
     lo2, hi2 = min(p2, p2 + smax * D2) - r, max(p2, p2 + smax * D2) + r
-    i0 = min(max(int((lo0 - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
-    j0 = min(max(int((lo1 - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
-    k0 = min(max(int((lo2 - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
-    i1 = min(max(int((hi0 - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
-    j1 = min(max(int((hi1 - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
-    k1 = min(max(int((hi2 - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
+    i0, i1, j0, j1, k0, k1 = _bin_range(lo0, hi0, lo1, hi1, lo2, hi2, g_origin[0], g_origin[1], g_origin[2],
+                                        g_inv_h[0], g_inv_h[1], g_inv_h[2], g_dims[0], g_dims[1], g_dims[2])
     best = np.inf
     btri = -1
     for i in range(i0, i1 + 1):
@@ -223,6 +219,15 @@ def _sub_ranges(lo0, hi0, lo1, hi1, lo2, hi2, o0, o1, o2, h0, h1, h2, i, j, k, m
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
+def _bin_range(lo0, hi0, lo1, hi1, lo2, hi2, o0, o1, o2, h0, h1, h2, n0, n1, n2):
+    """The coarse bins (first and last along each axis, clamped to the grid of n bins) that the box [lo, hi]
+    reaches in a grid of origin o and inverse bin size h; plain numbers only (its callers are hot loops)."""
+    return (min(max(int((lo0 - o0) * h0), 0), n0 - 1), min(max(int((hi0 - o0) * h0), 0), n0 - 1),
+            min(max(int((lo1 - o1) * h1), 0), n1 - 1), min(max(int((hi1 - o1) * h1), 0), n1 - 1),
+            min(max(int((lo2 - o2) * h2), 0), n2 - 1), min(max(int((hi2 - o2) * h2), 0), n2 - 1))
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _box_near_wall(points, tets, e, rmax, tlo, thi, w_origin, w_inv_h, w_dims, w_start, w_items):
     """Does tet e's bounding box, grown by rmax, overlap the box of a wall triangle of the wall grid (w_*)?"""
     lo0 = lo1 = lo2 = np.inf
@@ -234,12 +239,8 @@ def _box_near_wall(points, tets, e, rmax, tlo, thi, w_origin, w_inv_h, w_dims, w
         lo2, hi2 = min(lo2, points[q, 2]), max(hi2, points[q, 2])
     lo0, lo1, lo2 = lo0 - rmax, lo1 - rmax, lo2 - rmax
     hi0, hi1, hi2 = hi0 + rmax, hi1 + rmax, hi2 + rmax
-    i0 = min(max(int((lo0 - w_origin[0]) * w_inv_h[0]), 0), w_dims[0] - 1)
-    j0 = min(max(int((lo1 - w_origin[1]) * w_inv_h[1]), 0), w_dims[1] - 1)
-    k0 = min(max(int((lo2 - w_origin[2]) * w_inv_h[2]), 0), w_dims[2] - 1)
-    i1 = min(max(int((hi0 - w_origin[0]) * w_inv_h[0]), 0), w_dims[0] - 1)
-    j1 = min(max(int((hi1 - w_origin[1]) * w_inv_h[1]), 0), w_dims[1] - 1)
-    k1 = min(max(int((hi2 - w_origin[2]) * w_inv_h[2]), 0), w_dims[2] - 1)
+    i0, i1, j0, j1, k0, k1 = _bin_range(lo0, hi0, lo1, hi1, lo2, hi2, w_origin[0], w_origin[1], w_origin[2],
+                                        w_inv_h[0], w_inv_h[1], w_inv_h[2], w_dims[0], w_dims[1], w_dims[2])
     for i in range(i0, i1 + 1):
         for j in range(j0, j1 + 1):
             for k in range(k0, k1 + 1):
@@ -283,12 +284,10 @@ def near_wall_flags(points, tets, rmax, wall_ids, tlo, thi, w_origin, w_inv_h, w
     slack = 1e-9 * ext  # the cells marked reach past the grown boxes: the test decides, not the cells
     for w in range(wall_ids.shape[0]):
         t = wall_ids[w]
-        i0 = min(max(int((tlo[t, 0] - rmax - slack - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
-        j0 = min(max(int((tlo[t, 1] - rmax - slack - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
-        k0 = min(max(int((tlo[t, 2] - rmax - slack - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
-        i1 = min(max(int((thi[t, 0] + rmax + slack - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
-        j1 = min(max(int((thi[t, 1] + rmax + slack - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
-        k1 = min(max(int((thi[t, 2] + rmax + slack - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
+        i0, i1, j0, j1, k0, k1 = _bin_range(
+            tlo[t, 0] - rmax - slack, thi[t, 0] + rmax + slack, tlo[t, 1] - rmax - slack, thi[t, 1] + rmax + slack,
+            tlo[t, 2] - rmax - slack, thi[t, 2] + rmax + slack, g_origin[0], g_origin[1], g_origin[2], g_inv_h[0],
+            g_inv_h[1], g_inv_h[2], g_dims[0], g_dims[1], g_dims[2])
         for i in range(i0, i1 + 1):
             for j in range(j0, j1 + 1):
                 for k in range(k0, k1 + 1):
