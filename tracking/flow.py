@@ -176,7 +176,8 @@ class _PointMapper:
                 self.tol = 1e-3 * shortest[self.ids]
                 self.tree = cKDTree(tm.points[self.ids])
             dist, k = self.tree.query(points[miss], k=1)
-            out[miss] = np.where(dist <= self.tol[k], self.ids[k], -1)
+            first = self.exact.find(self.exact.rows[k])  # of two points at one place, the first (as above)
+            out[miss] = np.where(dist <= self.tol[k], self.ids[first], -1)
         return out
 
 
@@ -204,17 +205,22 @@ def _match_surface(surf, mapper, keys, normals=False):
     return faces, int(np.count_nonzero(faces >= 0)), area
 
 
-def _twin_faces(tm, mapper) -> np.ndarray | None:
+def _twin_faces(tm, mapper):
     """Each boundary face's twin: the other face on the same points, side by side (a baffle split into two
-    patches, OpenFOAM's ``mergeOrSplitBaffles -split``, duplicates its points), else -1; None where no two boundary
-    points coincide (then no face has one).  The twins' vertex ids differ, so matching a patch by the points it
-    coincides with finds one of the two for both patches: annularThermalMixer's rotorBlades_slave got none of
-    its 540 faces, statorBlades 4 007 of the two sides' 4 256, and 574 faces no patch.  ``mapper`` (a
+    patches, OpenFOAM's ``mergeOrSplitBaffles -split``, duplicates its points), else -1; and the faces' keys by
+    the first point at each place (the ids the mapper gives a surface's points), for matching.  (None, None)
+    where no two boundary points coincide (then no face has a twin and the keys are the faces' own).
+
+    The twins' vertex ids differ, so matching a patch by the points it coincides with finds one of the two for
+    both patches: annularThermalMixer's rotorBlades_slave got none of its 540 faces, statorBlades 4 007 of the
+    two sides' 4 256, and 574 faces no patch.  The faces beside a baffle on its second side share its second
+    copy of the points, so by their own ids they matched no patch face either: 34 faces of the same mesh,
+    warped corner quads of the outer wall and the shaft that the geometric fallback missed too.  ``mapper`` (a
     _PointMapper of tm) holds the boundary points and their coordinate index already."""
     ids, exact = mapper.ids, mapper.exact
     first = exact.find(exact.rows)
     if np.all(first == np.arange(len(ids))):
-        return None
+        return None, None
     canon = np.arange(len(tm.points))
     canon[ids] = ids[first]
     ck = _face_keys(tm.face_vert_start, canon[tm.face_verts])
@@ -223,7 +229,7 @@ def _twin_faces(tm, mapper) -> np.ndarray | None:
     dup = np.flatnonzero(f0 != np.arange(len(ck)))
     twin[dup] = f0[dup]
     twin[f0[dup]] = dup
-    return twin
+    return twin, ck
 
 
 def _side_of_twins(faces, area, twin, face_normal, best):
@@ -475,7 +481,9 @@ class FlowField:
                     keys = _RowIndex(_face_keys(tm.face_vert_start, tm.face_verts))
                 if mapper is None:
                     mapper = _PointMapper(tm)
-                    twin = _twin_faces(tm, mapper)
+                    twin, canonical_keys = _twin_faces(tm, mapper)
+                    if canonical_keys is not None:  # a surface's points map to the first point at each place
+                        keys = _RowIndex(canonical_keys)
                 faces, n_matched, area = _match_surface(surf, mapper, keys, normals=twin is not None)
                 if twin is not None:
                     faces = _side_of_twins(faces, area, twin, tm.face_normal, best)
