@@ -254,6 +254,82 @@ def locate_into(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     return best
 
 
+@numba.njit(cache=True, error_model="numpy")
+def locate_beside(x, F, nbr, btype, kind, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
+    """The tet with a face of boundary kind ``kind`` (a periodic partner's, tracking/push.py) at or nearest a point
+    just off it, and the point moved into that tet's closure, as locate_into does; -1 (x unchanged) where none of
+    those tets has a least barycentric coordinate >= -tol.
+
+    For the image of a crossing point on the partner patch.  The two sides of an AMI interface are meshed apart,
+    so each one's facets cut the curved surface at other points: the image of a point of one side's facet lies
+    up to the facets' sagitta off the other side's, outside its mesh (annularThermalMixer's rotor-stator AMI, a
+    cylinder of 48 mm: a few micrometres, ~1 % of the tets' height there), or inside a tet of the side it came
+    from.  Only the tets beside the partner patch are candidates: those of x's grid bin, and of the 26 bins around
+    it where no candidate there contains x (a point at a bin's edge)."""
+    i = min(max(int((x[0] - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
+    j = min(max(int((x[1] - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
+    k = min(max(int((x[2] - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
+    lam = np.empty(4)
+    best, bestv = -1, -np.inf
+    for ring in range(2):
+        for di in range(-ring, ring + 1):
+            for dj in range(-ring, ring + 1):
+                for dk in range(-ring, ring + 1):
+                    if ring == 1 and di == 0 and dj == 0 and dk == 0:
+                        continue
+                    a, b, c = i + di, j + dj, k + dk
+                    if a < 0 or b < 0 or c < 0 or a >= g_dims[0] or b >= g_dims[1] or c >= g_dims[2]:
+                        continue
+                    cell = (a * g_dims[1] + b) * g_dims[2] + c
+                    for q in range(g_start[cell], g_start[cell + 1]):
+                        t = g_items[q]
+                        beside = False
+                        for f in range(4):
+                            nb = np.int64(nbr[t, f])
+                            if nb < 0 and btype[-1 - nb] == kind:
+                                beside = True
+                        if not beside:
+                            continue
+                        bary(F, t, x[0], x[1], x[2], lam)
+                        m = min(min(lam[0], lam[1]), min(lam[2], lam[3]))
+                        if m > bestv:
+                            bestv, best = m, t
+        if bestv >= 0.0:
+            break
+    if best < 0 or bestv < -tol:
+        return -1
+    if bestv >= 0.0:
+        return best
+    # straight onto the plane of each face the point lies behind (the shortest move: the gap itself; setting the
+    # coordinate to 0 and scaling the others moves it towards the opposite vertex, up to twice as far in the test
+    # of two rings), then what round-off leaves as locate_into does
+    for _ in range(3):
+        bary(F, best, x[0], x[1], x[2], lam)
+        f = 0
+        for q in range(1, 4):
+            if lam[q] < lam[f]:
+                f = q
+        if lam[f] >= 0.0:
+            return best
+        if f == 0:  # the gradient of lambda_f: row f - 1 of the frame's matrix; of lambda_0, minus their sum
+            g0 = -(F[best, 3] + F[best, 6] + F[best, 9])
+            g1 = -(F[best, 4] + F[best, 7] + F[best, 10])
+            g2 = -(F[best, 5] + F[best, 8] + F[best, 11])
+        else:
+            g0, g1, g2 = F[best, 3 * f], F[best, 3 * f + 1], F[best, 3 * f + 2]
+        c = -lam[f] / (g0 * g0 + g1 * g1 + g2 * g2)
+        x[0] += c * g0
+        x[1] += c * g1
+        x[2] += c * g2
+    bary(F, best, x[0], x[1], x[2], lam)
+    tot = 0.0
+    for q in range(4):
+        lam[q] = max(lam[q], 0.0)
+        tot += lam[q]
+    _point_at(F, best, lam[1] / tot, lam[2] / tot, lam[3] / tot, x)
+    return best
+
+
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def _point_at(F, t, l1, l2, l3, x):
     """x = x0 + J (l1, l2, l3): the point of tet t with barycentric coordinates (1 - l1 - l2 - l3, l1, l2, l3),

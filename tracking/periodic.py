@@ -18,7 +18,11 @@ Where the transform comes from, in this order:
   ``rotationCentre`` (``rotationAngle`` if written), ``transform translational`` with ``separationVector``;
 * two plane patches that are not parallel (OpenFOAM's two ``wedge`` patches of an axisymmetric case, a sector's
   flat sides): the rotation about the line where their planes meet (``wedge_axis``), its angle from the centroids;
-* otherwise the translation between the two centroids.
+* otherwise the translation between the two centroids; none where that is under a tenth of a face
+  (``COINCIDENT``): the two patches lie on one another, an interface between two separately meshed zones
+  (OpenFOAM's ``cyclicAMI`` between a rotor's and a stator's zones).  Each side's facets cut a curved interface
+  at other points, so a crossing point's image may lie a little outside the partner's mesh, or inside a tet of the
+  side it came from: it is placed in the nearest tet beside the partner patch (``locate.locate_beside``).
 
 The transform is checked before any tracking: a's face centres, mapped, must lie on b's surface (within half
 the size of b's faces near them) with a's fluid side mapped outside b (the particle goes on into b's fluid), and
@@ -227,6 +231,12 @@ def pair_transform(flow, pair: PeriodicPair):
         t = np.asarray(pair.translation, float) if pair.translation is not None else gb - ga
         t = np.where(np.abs(t) < 1e-12 * np.linalg.norm(t), 0.0, t)  # centroids' round-off off the axes
         text = f"translation by {_xyz(t)} m"
+        if pair.translation is None and np.linalg.norm(t) < COINCIDENT * np.sqrt(np.mean(aa)):
+            # the two patches lie on one another: an interface between two meshes (OpenFOAM's cyclicAMI between
+            # a rotor's and a stator's zones, transform noOrdering).  The centroids differ by how each side's
+            # facets cut the curved surface (annularThermalMixer: 1.1e-6 m on 2.3 mm faces); no translation
+            t = np.zeros(3)
+            text = "none: the two patches coincide (an interface between two meshes)"
     _check(pair.a, pair.b, Q, t, ca, na, aa, cb, nb, ab, text, pair.source)
     _check(pair.b, pair.a, Q.T, -Q.T @ t, cb, nb, ab, ca, na, aa, text + " (inverse)", pair.source)
     return Q, t, text
@@ -236,6 +246,7 @@ def _xyz(v):
     return "(" + ", ".join(f"{float(x):.6g}" for x in v) + ")"
 
 
+COINCIDENT = 0.1  # centroids closer than this many face sizes: the patches coincide (no transform)
 BRUTE_FORCE_PAIRS = 2 * 10**7  # below this many point pairs, nearest neighbours without scipy.spatial
 
 

@@ -42,7 +42,7 @@ from .forces import (
     thermophoresis_coeff,
 )
 from .integrate import etd, phi
-from .locate import MAX_WALK, inset, locate_into, locate_point, prefetch_row, walk
+from .locate import MAX_WALK, inset, locate_beside, locate_point, prefetch_row, walk
 
 
 @intrinsic
@@ -76,6 +76,7 @@ LOST_REASONS = {
 #: in a row the contact goes to the wall model as before.
 MAX_RECEDING = 64
 # boundary types
+PERIODIC_REACH = 0.25  # how far (barycentric, of the tet's height) off the partner's tets an image may land
 PERIODIC_INSET = 4e-12  # a periodic image's barycentric step toward its tet's centroid: ~1e-12, 1e-13 m in 0.1 m
 # PERIODIC + j: a face of a periodic patch whose crossing maps by row j of the table ptab (tracking/periodic.py)
 WALL, INLET, OUTLET, SYMMETRY, PERIODIC = 0, 1, 2, 3, 4
@@ -617,7 +618,8 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                             du1 = ptab[j, 3] * e0 + ptab[j, 4] * e1 + ptab[j, 5] * e2
                             du2 = ptab[j, 6] * e0 + ptab[j, 7] * e1 + ptab[j, 8] * e2
                         s_tot = s_tot + s * (1.0 - s_tot)
-                        k3 = locate_into(xs, F, lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, 1e-3)
+                        k3 = locate_beside(xs, F, nbr, btype, PERIODIC + (j ^ 1), lg_origin, lg_inv_h, lg_dims,
+                                           lg_start, lg_items, PERIODIC_REACH)
                         if k3 < 0:
                             event = 3
                             lost_why[p] = LOST_PERIODIC

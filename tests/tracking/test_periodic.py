@@ -358,3 +358,58 @@ def test_a_particle_moving_along_a_seam_is_not_trapped_on_it():
     res = tr.run(X, 10e-6, 2650.0)
     assert res.counts["active"] == len(r)
     assert res.position[:, 0].min() > 0.9
+
+
+def _two_rings(n_in, n_out, r_if=3.0):
+    """An annulus r 1..5 in two rings meshed apart (their own points at r = r_if, n_in and n_out cells around):
+    the inner ring's patch 'if_in' and the outer ring's 'if_out' lie on one circle, each a polygon inscribed in
+    it with other vertices, as a rotor's and a stator's zones meet at an AMI."""
+    import meshio
+
+    rings = [meshgen.annulus((6, n_in, 1), r_in=1.0, r_out=r_if, jitter=0.0),
+             meshgen.annulus((6, n_out, 1), r_in=r_if, r_out=5.0, jitter=0.0, seed=1)]
+    rename = [{"outer": "if_in"}, {"inner": "if_out"}]
+    points, blocks, tags, names = [], [], [], {}
+    for m, ren, off in zip(rings, rename, (0, len(rings[0].points)), strict=True):
+        back = {int(v[0]): ren.get(k, k) for k, v in m.field_data.items()}
+        points.append(m.points)
+        for block, tag in zip(m.cells, m.cell_data["patch"], strict=True):
+            blocks.append((block.type, block.data + off))
+            tags.append(np.array([names.setdefault(back[int(t)], len(names) + 1) if t > 0 else 0 for t in tag]))
+    m = meshio.Mesh(np.vstack(points), blocks, cell_data={"patch": tags},
+                    field_data={k: np.array([v, 2]) for k, v in names.items()})
+    m.point_data["U"] = np.column_stack([-m.points[:, 1], m.points[:, 0], 0 * m.points[:, 0]])
+    return FlowField.from_meshio(m, velocity="U", density=1.2, viscosity=1.8e-5)
+
+
+def test_interface_between_two_meshes_matches_exact_solution():
+    """Two rings meshed apart meet at r = 3 (96 and 80 facets: each one's vertices lie off the other's facets,
+    in gaps of up to the 96-gon's sagitta 3 (1 - cos(pi/96)) = 1.6e-3, 0.6 % of the cells' radial size, and in
+    overlaps).  A pair of coincident patches is an interface: no transform, and the image of a crossing point goes
+    into the nearest tet beside the partner (locate.locate_beside).  Inertial particles in solid-body rotation
+    spiral out across it (29 of 40): none is lost, and each ends where the exact solution puts it, within the
+    placement's shift at its one crossing (straight onto the partner's face: at most the gap, 5.3e-4 of the
+    radius) and the integrator's error (5.7e-5 for those that do not cross).  Measured: 3.7e-4.  On the old code
+    (the centroids' 1e-16 m apart taken as a translation, the image located in any tet within 1e-3, the one it
+    came from included) none was lost, but the worst ended 1.44 radii from the exact position."""
+    flow = _two_rings(96, 80)
+    types = {"inner": "wall", "outer": "wall", "bottom": "symmetry", "top": "symmetry"}
+    tr = Tracker(flow, patch_types=types, periodic=[("if_in", "if_out")], slip_correction=False, drag="stokes",
+                 max_time=3.0)
+    assert tr.periodic_notes[0] == "periodic 'if_in' -> 'if_out': none: the two patches coincide (an interface " \
+                                   "between two meshes)"
+    rng = np.random.default_rng(3)
+    n = 40
+    z0 = rng.uniform(2.3, 2.95, n) * np.exp(1j * rng.uniform(0.0, 2 * np.pi, n))
+    d = 10e-6
+    tau = rng.choice([0.05, 0.1], n)
+    rho = 18 * 1.8e-5 * tau / d**2
+    X = np.column_stack([z0.real, z0.imag, np.full(n, 0.1)])
+    zT, _ = _solid_body(3.0, z0, tau)
+    res = tr.run(X, d, rho)
+    assert res.counts["lost"] == 0 and res.counts["active"] == n
+    crossed = np.abs(zT) > 3.0
+    assert crossed.sum() >= 20
+    z = res.position[:, 0] + 1j * res.position[:, 1]
+    err = np.abs(z - zT) / np.abs(zT)
+    assert err.max() < 5.3e-4 + 5.7e-5, err.max()
