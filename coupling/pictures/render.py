@@ -478,13 +478,16 @@ def _corners(bounds: np.ndarray) -> np.ndarray:
 
 
 def _arrow_place(flow, corners, up, size):
-    """(tail, length) of the flow arrow: above the wall on the screen, from its upstream end."""
+    """(tail, length) of the flow arrow: above the wall on the screen, from its upstream end.  The whole arrow
+    goes above the wall's top: a flow with a part up the screen starts it low at the upstream end, which the lift
+    must make good (annularThermalMixer, flow +z seen from -y: the arrow was drawn inside the shaft, hidden)."""
     length = 0.2 * size
     centre = corners.mean(axis=0)
     upstream = (corners - centre) @ flow
     above = (corners - centre) @ up
-    lift = above.max() + 0.1 * size - min(0.0, length * (flow @ up))  # the whole arrow above the wall
-    return centre + flow * upstream.min() + up * lift, length
+    start = flow * upstream.min()
+    low = min(start @ up, start @ up + length * (flow @ up))  # the arrow's lower end, up the screen
+    return centre + start + up * (above.max() + 0.1 * size - low), length
 
 
 def _fit_corners(focus, flow, up) -> tuple[np.ndarray, float]:

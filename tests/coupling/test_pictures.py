@@ -908,6 +908,23 @@ def test_the_flow_label_keeps_off_its_arrow(screen_up):
         assert (point - middle) @ up > 0.0 and abs((point - middle) @ right) < 1e-12
 
 
+@pytest.mark.parametrize("flow", [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.6, 0.0, 0.8]])
+def test_the_flow_arrow_lies_wholly_above_the_wall(flow):
+    """render._arrow_place: tail and head above the top of the wall's box on the screen, by 0.1 of its size at
+    least, whichever way the flow runs.  A flow up the screen (annularThermalMixer's +z seen from -y) had its tail
+    started at the box's bottom, and the lift, which assumed a tail at mid-height, left the arrow inside the
+    shaft, hidden."""
+    from coupling.pictures.render import _arrow_place, _corners
+
+    corners = _corners(np.array([[-60.0, 60.0], [-5.0, 5.0], [0.0, 125.0]]))
+    up, size = np.array([0.0, 0.0, 1.0]), 125.0
+    flow = np.asarray(flow) / np.linalg.norm(flow)
+    tail, length = _arrow_place(flow, corners, up, size)
+    top = corners[:, 2].max()
+    assert min(tail @ up, (tail + length * flow) @ up) >= top + 0.1 * size - 1e-9
+    assert min(tail @ up, (tail + length * flow) @ up) <= top + 0.1 * size + 1e-9  # and no higher
+
+
 def test_the_lines_of_a_wall_cut_into_several_are_named_by_where_they_run(tmp_path, monkeypatch):
     """A wall that the section cuts into several lines (here the channel's two walls as one patch; OpenFOAM's
     mixerVessel2D: its stator's ring arcs and each side of its baffles): each line's legend entry says where it
