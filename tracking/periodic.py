@@ -173,6 +173,9 @@ def _mean_normal(n, a) -> np.ndarray:
 
 def _planes_meet(na, aa, nb, ab) -> bool:
     """Both patches are planes (every face normal within ~0.1° of the mean) and not parallel."""
+    if min(np.linalg.norm((na * aa[:, None]).sum(axis=0)) / aa.sum(),
+           np.linalg.norm((nb * ab[:, None]).sum(axis=0)) / ab.sum()) < 1e-6:
+        return False  # a closed surface (a full ring's interface, mixerVesselAMI2D): its normals sum to nothing
     means = [_mean_normal(n, a) for n, a in ((na, aa), (nb, ab))]
     if min((na @ means[0]).min(), (nb @ means[1]).min()) < 1.0 - 2e-6:
         return False

@@ -404,6 +404,21 @@ def binned_profile(p: Profile, names, factor: float = 1.0):
     return edges, out
 
 
+def bins_label(binned_walls) -> str:
+    """How the bold curves are binned, for the legend: "in 8 even bins (2.5 stuck particles per bin)", one figure
+    where every binned wall has the same, else a list, and the walls without a stuck particle left out of the
+    particles per bin.  Listing every wall's figures read "in 8, 8, 8, 8 even bins (0, 0, 0, 0 stuck particles per
+    bin)" for the mixerVesselAMI2D tutorial's rotor and ring, whose 4 stuck grains all lay on unbinned baffles."""
+    bins = sorted({b for b, _ in binned_walls})
+    per_bin = [f"{n:.2g}" for _, n in binned_walls if n > 0]
+    text = f"in {', '.join(str(b) for b in bins)} even bins"
+    if not per_bin:
+        return text + " (no particle stuck on them)"
+    if len(set(per_bin)) == 1:
+        per_bin = per_bin[:1]
+    return text + f" ({', '.join(per_bin)} stuck {'particle' if per_bin == ['1'] else 'particles'} per bin)"
+
+
 #: walls drawn each as its own line in deposition_profile.png; past it, the walls with the most stuck mass get a
 #: line each and the rest one line together (OpenFOAM's motorBike tutorial has 68 wall patches)
 MAX_WALL_LINES = 8
@@ -559,10 +574,7 @@ def plot_profiles(dep, path, field: str | None = None, csv_path=None, boundary=N
         name = field.replace("_", " ")
         clipped = _clip_faint_lines(ax, faint, bold_top)
         if binned_walls:
-            handles.append(Line2D([], [], color="k", lw=2.0, label=(
-                f"{name} (left), in {', '.join(str(b) for b, _ in binned_walls)} even bins "
-                f"({', '.join(f'{n:.2g}' for _, n in binned_walls)} stuck "
-                f"{'particle' if [f'{n:.2g}' for _, n in binned_walls] == ['1'] else 'particles'} per bin)")))
+            handles.append(Line2D([], [], color="k", lw=2.0, label=f"{name} (left), {bins_label(binned_walls)}"))
             widths = {q.row_width for q in these}
             row = ("per wall face" if widths == {None} else
                    f"per {max(w for w in widths if w) / factor:.2g} {unit} of duct")

@@ -309,6 +309,18 @@ def test_one_stuck_particle_per_bin_reads_singular(tmp_path, monkeypatch):
         assert len(bins) == 1 and bins[0].endswith(f" stuck {word} per bin)"), bins
 
 
+def test_the_bins_legend_says_each_figure_once():
+    """profiles.bins_label: one bin count and one figure where the walls share them, the walls without a stuck
+    particle left out of the figures (mixerVesselAMI2D: "in 8, 8, 8, 8 even bins (0, 0, 0, 0 stuck particles per
+    bin)" with its 4 stuck grains on unbinned baffles)."""
+    from coupling.pictures.profiles import bins_label
+
+    assert bins_label([(8, 0.0)] * 4) == "in 8 even bins (no particle stuck on them)"
+    assert bins_label([(8, 1.0), (8, 0.0)]) == "in 8 even bins (1 stuck particle per bin)"
+    assert bins_label([(8, 2.5), (8, 2.5)]) == "in 8 even bins (2.5 stuck particles per bin)"
+    assert bins_label([(8, 0.5), (12, 3.0)]) == "in 8, 12 even bins (0.5, 3 stuck particles per bin)"
+
+
 def test_binned_profile_is_the_area_weighted_mean_of_its_faces():
     """The bold curve of a profile: even bins of the arc length, as many as give ~8 stuck particles each (8 to
     40), each the area-weighted mean of its faces (here the channel's faces of uneven length, so the mean of the

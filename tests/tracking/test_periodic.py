@@ -2,6 +2,7 @@
 read from an OpenFOAM case (the pipeCyclic tutorial's cyclicAMI sides, meshed differently on the two sides),
 and the errors of a transform that does not fit."""
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -413,3 +414,16 @@ def test_interface_between_two_meshes_matches_exact_solution():
     z = res.position[:, 0] + 1j * res.position[:, 1]
     err = np.abs(z - zT) / np.abs(zT)
     assert err.max() < 5.3e-4 + 5.7e-5, err.max()
+
+
+def test_a_closed_interface_is_no_pair_of_planes():
+    """periodic._planes_meet on a full ring's interface, whose face normals sum to exactly zero (the
+    mixerVesselAMI2D tutorial's AMI): not two planes, and no 0/0 on the way (it printed "warning: invalid value
+    encountered in divide")."""
+    from tracking.periodic import _planes_meet
+
+    n = np.array([[1.0, 0, 0], [-1.0, 0, 0], [0, 1.0, 0], [0, -1.0, 0]])
+    a = np.ones(4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert _planes_meet(n, a, -n, a) is False
