@@ -15,7 +15,7 @@ import numpy as np
 
 from . import cache as _cache
 from .errors import FlowFieldError, PatchError
-from .foam_dict import read_without_comments
+from .foam_dict import moving_parts, read_without_comments
 from .gas import Sutherland, case_of_export
 from .locate import Grid, bary, locate_many, tet_frames, tet_records
 from .mesh import (
@@ -690,6 +690,7 @@ class FlowField:
         if filled:
             self.notes.append(f"{path}: the types of {len(filled)} of its patches from "
                               f"{os.path.join(case, BOUNDARY_FILE)} (the OpenFOAM case this export lies in)")
+        self.notes += moving_parts(case)
 
     @classmethod
     def _cached(cls, source, files, patch_files, options, flag, fields):
@@ -761,6 +762,7 @@ class FlowField:
             flow.notes += read_notes
             flow._store(key, t0, cache)
         flow.openfoam_case = casedir or "."  # (whose polyMesh/boundary names the types of untyped patches)
+        flow.notes += moving_parts(flow.openfoam_case)
         return flow
 
 

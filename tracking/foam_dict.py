@@ -30,3 +30,37 @@ def entry(body: str, key: str) -> str | None:
     """The value of ``key value;`` in a dictionary body, or None."""
     m = re.search(r"(?:^|[\s;{}])" + re.escape(key) + r"\s+([^;{}]+);", body)
     return m.group(1).strip() if m else None
+
+
+def moving_parts(case) -> list[str]:
+    """Notes on what moves in an OpenFOAM case whose flow is tracked frozen: a moving mesh
+    (constant/dynamicMeshDict other than staticFvMesh: a rotor turned by solidBody rotatingMotion) and MRF zones
+    (constant/MRFProperties, those not switched off).  The tracker reads the mesh as it stands at the time read
+    and takes every wall as still, in the still frame: a rotor's blades, which move at omega r in the case, are
+    hit as if they stood (no rotating frame).  Empty where nothing moves or the files are not there."""
+    import os
+
+    notes = []
+    path = os.path.join(case, "constant", "dynamicMeshDict")
+    if os.path.isfile(path):
+        text = read_without_comments(path)
+        kind = entry(text, "dynamicFvMesh")
+        if kind is not None and kind != "staticFvMesh":
+            how = ", ".join(f"{k} {v}{' rad/s' if k == 'omega' else ''}"
+                            for k in ("motionSolver", "solidBodyMotionFunction", "cellZone", "omega")
+                            if (v := entry(text, k)) is not None)
+            notes.append(f"{path}: the mesh moves in the case ({kind}{', ' + how if how else ''}); it is read as "
+                         f"it stands at the time read and frozen, its walls taken as still")
+    path = os.path.join(case, "constant", "MRFProperties")
+    if os.path.isfile(path):
+        text = read_without_comments(path)
+        for m in re.finditer(r"(\w[\w.:-]*)\s*\{", text):
+            body = block(text, m.group(1))
+            zone = entry(body or "", "cellZone")
+            if zone is None or (entry(body, "active") or "yes") in ("no", "false", "off", "none"):
+                continue
+            omega = (f"{entry(body, 'omega')} rad/s" if entry(body, "omega") else
+                     f"{entry(body, 'rpm')} rpm" if entry(body, "rpm") else "a speed not read here")
+            notes.append(f"{path}: cellZone {zone} turns at {omega} in the case (MRF); tracked in the "
+                         f"still frame with the case's absolute velocity, its walls taken as still")
+    return notes

@@ -299,7 +299,8 @@ def resolve_pairs(flow, pairs, patch_types):
     same two patches.  ``patch_types`` is the resolved type of every patch: each 'periodic' patch must be in
     exactly one pair, and each patch of a pair must be 'periodic'."""
     given = [PeriodicPair.parse(p) for p in (pairs or [])]
-    from_file = {frozenset((p.a, p.b)): p for p in read_openfoam_pairs(flow.source)}
+    case = getattr(flow, "openfoam_case", None) or flow.source  # an export in its case: the case's pairs
+    from_file = {frozenset((p.a, p.b)): p for p in read_openfoam_pairs(case)}
     out, named = [], {}
     for p in given:
         for name in (p.a, p.b):

@@ -126,9 +126,9 @@ def pipe_flows():
 def test_openfoam_cyclicAMI_case(pipe_flows):
     """The tutorial's case folder: side1/side2 are periodic from constant/polyMesh/boundary (cyclicAMI,
     rotational about x; 400 faces on side1, 250 on side2), the angle found from the patches; the foamToVTK export
-    with the axis given gets the same transform. Tracers started across the inlet end stuck or escaped (none lost:
-    every image of a crossing is found although the two sides are meshed differently and the file's coordinates
-    are float32), all inside the sector."""
+    gets the same transform, with the axis given or from the case it lies in. Tracers started across the inlet
+    end stuck or escaped (none lost: every image of a crossing is found although the two sides are meshed
+    differently and the file's coordinates are float32), all inside the sector."""
     case, vtk = pipe_flows
     assert case.patch_file_types["side1"] == case.patch_file_types["side2"] == "periodic"
     assert (np.count_nonzero(case.face_patch == case.patch_index("side1")),
@@ -140,6 +140,10 @@ def test_openfoam_cyclicAMI_case(pipe_flows):
     tv = Tracker(vtk, patch_types={**io, "walls": "wall"}, slip_correction=False, max_time=30.0,
                  periodic=[{"patches": ["side1", "side2"], "rotation_axis": [1, 0, 0]}])
     assert tv.periodic_notes[0] == note
+    # the export lies in its case (VTK/): the pair and its transform come from the case's boundary file, as the
+    # patch types do (mixerVesselAMI2D's export stopped at "patch 'AMI1' is periodic but has no partner")
+    assert vtk.patch_file_types["side1"] == "periodic"
+    assert Tracker(vtk, patch_types={**io, "walls": "wall"}).periodic_notes[0] == note
     rng = np.random.default_rng(0)
     n = 200
     r = 0.45 * np.sqrt(rng.uniform(0, 1, n))
