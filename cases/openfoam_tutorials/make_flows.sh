@@ -6,6 +6,7 @@
 #   cases/openfoam_tutorials/make_flows.sh motorBike      # not in 'all': ~15 min
 #   cases/openfoam_tutorials/make_flows.sh mixerVessel2D  # not in 'all': its mesh needs m4 (apt-get install -y m4)
 #   cases/openfoam_tutorials/make_flows.sh angledDuct     # not in 'all': its mesh needs m4 too
+#   cases/openfoam_tutorials/make_flows.sh mixerVesselAMI2D  # not in 'all': its mesh needs m4 too
 #
 # For each case: copy incompressible/simpleFoam/<name> (squareBendHot: compressible/rhoSimpleFoam/squareBend)
 # from the installed tutorials into run/<name>/, blockMesh (airFoil2D ships its mesh: none) + simpleFoam
@@ -31,6 +32,10 @@
 #               residualControl after ~670 iterations (~35 s)
 #   mixerVessel2D: as its Allrun (m4 of its blockMeshDict.m4, blockMesh; 3 072 hexahedra one cell thick in z),
 #               simpleFoam with its MRF rotor to endTime 500 (~2 s)
+#   mixerVesselAMI2D: incompressible/pimpleFoam/laminar/mixerVesselAMI2D as its Allrun (m4, blockMesh, topoSet for
+#               the rotor's cellZone; 3 072 hexahedra one cell thick in z) but serial, pimpleFoam with its rotor
+#               turned by the moving mesh (6.2832 rad/s) to endTime 5 -> 1 s, one turn (~40 s): a rotor and a
+#               stator meshed apart, joined by a cyclicAMI, frozen at its last time
 #   angledDuct: compressible/rhoSimpleFoam/angledDuctExplicitFixedCoeff as its Allrun (m4 of its blockMeshDict.m4,
 #               blockMesh; 22 000 hexahedra), rhoSimpleFoam: stops on residualControl after ~660 iterations (~35 s)
 #   TJunction : incompressible/pimpleFoam/RAS/TJunction as it is (blockMesh; 3 875 hexahedra), pimpleFoam to its
@@ -100,6 +105,7 @@ run_case() {  # name endTime write_all [mesh] [tutorial folder] [solver and its 
         checkMesh > log.checkMesh 2>&1
     else checkMesh > log.checkMesh 2>&1; fi
     [ "$name" = pipeCyclic ] && prepare_pipeCyclic
+    [ "$name" = mixerVesselAMI2D ] && topoSet > log.topoSet 2>&1  # the rotor's cellZone, which the mesh motion turns
     t1=$(now)
     $solver > "$log" 2>&1
     t2=$(now)
@@ -145,6 +151,8 @@ case "$what" in
     mixerVessel2D) run_case mixerVessel2D "" no m4 ;;
     angledDuct) run_case angledDuct "" no m4 "$ROOT/compressible/rhoSimpleFoam/angledDuctExplicitFixedCoeff" rhoSimpleFoam ;;
     TJunction)  run_case TJunction "" no blockMesh "$ROOT/incompressible/pimpleFoam/RAS/TJunction" pimpleFoam ;;
+    mixerVesselAMI2D) run_case mixerVesselAMI2D 1 no m4 "$ROOT/incompressible/pimpleFoam/laminar/mixerVesselAMI2D" \
+                   pimpleFoam ;;
     aerofoilNACA0012) run_case aerofoilNACA0012 "" no extrudeMesh "$ROOT/compressible/rhoSimpleFoam/aerofoilNACA0012" \
                    "rhoSimpleFoam -noFunctionObjects" ;;
     all)        run_case pitzDaily "${PITZDAILY_END_TIME:-}" yes
@@ -157,7 +165,7 @@ case "$what" in
                 run_case aerofoilNACA0012 "" no extrudeMesh "$ROOT/compressible/rhoSimpleFoam/aerofoilNACA0012" \
                     "rhoSimpleFoam -noFunctionObjects"
                 run_case TJunction "" no blockMesh "$ROOT/incompressible/pimpleFoam/RAS/TJunction" pimpleFoam ;;
-    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|aerofoilNACA0012|motorBike|mixerVessel2D|angledDuct|TJunction|all]" >&2
+    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|aerofoilNACA0012|motorBike|mixerVessel2D|mixerVesselAMI2D|angledDuct|TJunction|all]" >&2
        exit 2 ;;
 esac
 echo "total wall time: $(dt "$start" "$(now)") s"
