@@ -69,7 +69,7 @@ def write_trajectory_lines(path: Path, pid, t, xyz, diameter, periodic=None) -> 
     if periodic is not None and len(periodic) and len(pid) > 1:
         a, b = xyz[:-1], xyz[1:]
         direct = np.linalg.norm(b - a, axis=1)
-        image = np.min([np.linalg.norm(b - (a @ row[:9].reshape(3, 3).T + row[9:]), axis=1) for row in periodic],
+        image = np.min([np.linalg.norm(b - (a @ row[:9].reshape(3, 3).T + row[9:12]), axis=1) for row in periodic],
                        axis=0)
         new[1:] |= image < direct
     starts = np.flatnonzero(new)

@@ -34,7 +34,8 @@ from .series import legacy_patch_files, series_entry
 PATCH_KINDS = ("wall", "inlet", "outlet", "symmetry", "periodic")
 UNCOVERED = "unnamed"  # the patch of the boundary faces that no patch of the file or patch files covers
 OPENFOAM_TYPES = {"wall": "wall", "symmetryPlane": "symmetry", "symmetry": "symmetry", "empty": "symmetry",
-                  "wedge": "periodic", "patch": None, "cyclic": "periodic", "cyclicAMI": "periodic"}
+                  "wedge": "periodic", "patch": None, "cyclic": "periodic", "cyclicAMI": "periodic",
+                  "cyclicPeriodicAMI": "periodic"}
 
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)

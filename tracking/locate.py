@@ -255,22 +255,40 @@ def locate_into(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def locate_beside(x, F, nbr, btype, kind, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
-    """The tet with a face of boundary kind ``kind`` (a periodic partner's, tracking/push.py) at or nearest a point
-    just off it, and the point moved into that tet's closure, as locate_into does; -1 (x unchanged) where none of
-    those tets has a least barycentric coordinate >= -tol.
+def locate_beside(x, F, tets, pmask, bit, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
+    """The tet beside a patch (nearest_beside: a vertex of it on the patch, ``pmask[point] & bit``; a periodic
+    partner's, tracking/push.py) at or nearest a point just off it, and the point moved into that tet's closure
+    (move_into); -1 (x unchanged) where none of those tets has a least barycentric coordinate >= -tol.
 
     For the image of a crossing point on the partner patch.  The two sides of an AMI interface are meshed apart,
     so each one's facets cut the curved surface at other points: the image of a point of one side's facet lies
     up to the facets' sagitta off the other side's, outside its mesh (annularThermalMixer's rotor-stator AMI, a
     cylinder of 48 mm: a few micrometres, ~1 % of the tets' height there), or inside a tet of the side it came
-    from.  Only the tets beside the partner patch are candidates: those of x's grid bin, and of the 26 bins around
-    it where no candidate there contains x (a point at a bin's edge)."""
+    from, which is therefore never a candidate."""
+    best, bestv, _ = nearest_beside(x, F, tets, pmask, bit, g_origin, g_inv_h, g_dims, g_start, g_items)
+    if best < 0 or bestv < -tol:
+        return -1
+    move_into(x, F, best)
+    return best
+
+
+@numba.njit(cache=True, error_model="numpy")
+def nearest_beside(x, F, tets, pmask, bit, g_origin, g_inv_h, g_dims, g_start, g_items):
+    """(tet, its least barycentric coordinate at x, how far x lies outside it [m]) of the tets beside a patch
+    that contains x (0 m) or, where none does, that lies nearest it (by the farthest of its faces' planes that x
+    is behind: _outside; the largest least coordinate instead picked tets up to twice as far in the test of two
+    rings); (-1, -inf, inf) where there is none.  Beside the patch: a vertex of the
+    tet is one of its points, ``pmask[point] & bit``.  A point at the patch's edge, where it meets the next patch
+    (an interface's end walls), lies in a tet of that next patch's face, which touches the patch only there: in a
+    test of two rings one cell deep, 40 of the 192 interface points were inside a tet with a face on the other
+    side.  The side a crossing came from is never one of these: an interface's two sides share no point.  The
+    candidates: the tets of x's grid bin (clamped into the grid), and of the 26 bins around it where none of
+    those contains x (a point at a bin's edge)."""
     i = min(max(int((x[0] - g_origin[0]) * g_inv_h[0]), 0), g_dims[0] - 1)
     j = min(max(int((x[1] - g_origin[1]) * g_inv_h[1]), 0), g_dims[1] - 1)
     k = min(max(int((x[2] - g_origin[2]) * g_inv_h[2]), 0), g_dims[2] - 1)
     lam = np.empty(4)
-    best, bestv = -1, -np.inf
+    best, bestv, bestd = -1, -np.inf, np.inf
     for ring in range(2):
         for di in range(-ring, ring + 1):
             for dj in range(-ring, ring + 1):
@@ -283,51 +301,67 @@ def locate_beside(x, F, nbr, btype, kind, g_origin, g_inv_h, g_dims, g_start, g_
                     cell = (a * g_dims[1] + b) * g_dims[2] + c
                     for q in range(g_start[cell], g_start[cell + 1]):
                         t = g_items[q]
-                        beside = False
-                        for f in range(4):
-                            nb = np.int64(nbr[t, f])
-                            if nb < 0 and btype[-1 - nb] == kind:
-                                beside = True
-                        if not beside:
+                        if not (pmask[tets[t, 0]] & bit or pmask[tets[t, 1]] & bit or pmask[tets[t, 2]] & bit
+                                or pmask[tets[t, 3]] & bit):
                             continue
                         bary(F, t, x[0], x[1], x[2], lam)
                         m = min(min(lam[0], lam[1]), min(lam[2], lam[3]))
-                        if m > bestv:
-                            bestv, best = m, t
-        if bestv >= 0.0:
-            break
-    if best < 0 or bestv < -tol:
-        return -1
-    if bestv >= 0.0:
-        return best
-    # straight onto the plane of each face the point lies behind (the shortest move: the gap itself; setting the
-    # coordinate to 0 and scaling the others moves it towards the opposite vertex, up to twice as far in the test
-    # of two rings), then what round-off leaves as locate_into does
+                        if m >= 0.0:
+                            return t, m, 0.0
+                        d = _outside(F, t, lam)
+                        if d < bestd:
+                            bestd, bestv, best = d, m, t
+    return best, bestv, bestd
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _outside(F, t, lam):
+    """How far a point with barycentric coordinates lam (not all >= 0) lies outside tet t: the largest distance
+    behind one of its faces' planes, -lam_f / |grad lam_f| (a lower bound of the distance to the tet)."""
+    d = 0.0
+    for f in range(4):
+        if lam[f] < 0.0:
+            if f == 0:
+                g0 = F[t, 3] + F[t, 6] + F[t, 9]
+                g1 = F[t, 4] + F[t, 7] + F[t, 10]
+                g2 = F[t, 5] + F[t, 8] + F[t, 11]
+            else:
+                g0, g1, g2 = F[t, 3 * f], F[t, 3 * f + 1], F[t, 3 * f + 2]
+            d = max(d, -lam[f] / np.sqrt(g0 * g0 + g1 * g1 + g2 * g2))
+    return d
+
+
+@numba.njit(cache=True, error_model="numpy")
+def move_into(x, F, t):
+    """Move a point near tet t into its closure: straight onto the plane of each face it lies behind (the
+    shortest move, the gap itself; setting the coordinate to 0 and scaling the others moves it towards the
+    opposite vertex, up to twice as far in the test of two rings), then what round-off leaves as locate_into
+    does.  A point inside t stays where it is."""
+    lam = np.empty(4)
     for _ in range(3):
-        bary(F, best, x[0], x[1], x[2], lam)
+        bary(F, t, x[0], x[1], x[2], lam)
         f = 0
         for q in range(1, 4):
             if lam[q] < lam[f]:
                 f = q
         if lam[f] >= 0.0:
-            return best
+            return
         if f == 0:  # the gradient of lambda_f: row f - 1 of the frame's matrix; of lambda_0, minus their sum
-            g0 = -(F[best, 3] + F[best, 6] + F[best, 9])
-            g1 = -(F[best, 4] + F[best, 7] + F[best, 10])
-            g2 = -(F[best, 5] + F[best, 8] + F[best, 11])
+            g0 = -(F[t, 3] + F[t, 6] + F[t, 9])
+            g1 = -(F[t, 4] + F[t, 7] + F[t, 10])
+            g2 = -(F[t, 5] + F[t, 8] + F[t, 11])
         else:
-            g0, g1, g2 = F[best, 3 * f], F[best, 3 * f + 1], F[best, 3 * f + 2]
+            g0, g1, g2 = F[t, 3 * f], F[t, 3 * f + 1], F[t, 3 * f + 2]
         c = -lam[f] / (g0 * g0 + g1 * g1 + g2 * g2)
         x[0] += c * g0
         x[1] += c * g1
         x[2] += c * g2
-    bary(F, best, x[0], x[1], x[2], lam)
+    bary(F, t, x[0], x[1], x[2], lam)
     tot = 0.0
     for q in range(4):
         lam[q] = max(lam[q], 0.0)
         tot += lam[q]
-    _point_at(F, best, lam[1] / tot, lam[2] / tot, lam[3] / tot, x)
-    return best
+    _point_at(F, t, lam[1] / tot, lam[2] / tot, lam[3] / tot, x)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")

@@ -57,6 +57,8 @@ class PeriodicPair:
     translation: tuple | None = None
     source: str = "scene"  # where the transform came from, for the messages
     wedge: bool = False     # OpenFOAM's two wedge patches: a rotation about the line where their planes meet
+    wrap: tuple | None = None  # an interface's periodic pair (OpenFOAM's cyclicPeriodicAMI, its periodicPatch):
+    # an image off the partner patch goes on to the partner's periodic copy, one period on or back
 
     @classmethod
     def parse(cls, item, where="periodic"):
@@ -73,10 +75,21 @@ class PeriodicPair:
                 or not all(isinstance(p, str) for p in patches) or patches[0] == patches[1]):
             raise InputError(f"{where}: a pair is two different patch names, e.g. [\"side1\", \"side2\"]; got "
                              f"{patches!r}")
-        unknown = set(opts) - {"rotation_axis", "rotation_centre", "rotation_angle_deg", "translation"}
+        unknown = set(opts) - {"rotation_axis", "rotation_centre", "rotation_angle_deg", "translation", "wrap"}
         if unknown:
             raise InputError(f"{where} {list(patches)}: unknown keys {sorted(unknown)}; use rotation_axis, "
-                             f"rotation_centre, rotation_angle_deg or translation")
+                             f"rotation_centre, rotation_angle_deg, translation or wrap")
+        if "wrap" in opts:  # a sliding interface: no transform where the two sides overlap, the periodic pair's off
+            wrap = opts["wrap"]
+            if (not isinstance(wrap, list | tuple) or len(wrap) != 2 or not all(isinstance(p, str) for p in wrap)
+                    or wrap[0] == wrap[1]):
+                raise InputError(f"{where} {list(patches)} wrap: the periodic pair that an image off the other "
+                                 f"side wraps by, two patch names, e.g. [\"back\", \"front\"]; got {wrap!r}")
+            if any(opts.get(k) is not None for k in ("rotation_axis", "rotation_angle_deg", "translation")):
+                raise InputError(f"{where} {list(patches)}: a pair with wrap (a sliding interface) has no "
+                                 f"transform of its own")
+            opts["wrap"] = tuple(wrap)
+            opts["translation"] = (0.0, 0.0, 0.0)
         for key in ("rotation_axis", "rotation_centre", "translation"):
             if opts.get(key) is not None:
                 opts[key] = _vector(opts[key], f"{where} {list(patches)} {key}")
@@ -114,7 +127,7 @@ def read_openfoam_pairs(case) -> list[PeriodicPair]:
     for m in re.finditer(r"(\w[\w.:-]*)\s*\{([^{}]*)\}", text):
         body = m.group(2)
         kind = re.search(r"\btype\s+(\w+)\s*;", body)
-        if kind and kind.group(1) in ("cyclic", "cyclicAMI"):
+        if kind and kind.group(1) in ("cyclic", "cyclicAMI", "cyclicPeriodicAMI"):
             entries[m.group(1)] = body
         elif kind and kind.group(1) == "wedge":
             wedges.append(m.group(1))
@@ -135,8 +148,19 @@ def read_openfoam_pairs(case) -> list[PeriodicPair]:
 
         transform = re.search(r"\btransform\s+(\w+)\s*;", body)
         transform = transform.group(1) if transform else None
-        src = f"{path} ({name}: type cyclic{'AMI' if 'AMI' in body else ''}, transform {transform})"
-        if transform == "rotational" or vec("rotationAxis") is not None:
+        kind = re.search(r"\btype\s+(\w+)\s*;", body).group(1)
+        src = f"{path} ({name}: type {kind}, transform {transform})"
+        periodic = re.search(r"\bperiodicPatch\s+([\w.:-]+)\s*;", body)
+        if kind == "cyclicPeriodicAMI" and periodic is not None:
+            # a sliding interface whose sides need not overlap: what leaves one side off the other's extent comes
+            # in through the other's periodic copy (the two patches coincide where they overlap: no transform)
+            wrap_nb = re.search(r"\bneighbourPatch\s+([\w.:-]+)\s*;", entries.get(periodic.group(1), ""))
+            if wrap_nb is None:
+                raise PatchError(f"{src}: its periodicPatch {periodic.group(1)!r} is no cyclic patch with a "
+                                 f"neighbourPatch in {path}")
+            pairs.append(PeriodicPair(name, other, translation=(0.0, 0.0, 0.0), source=src,
+                                      wrap=(periodic.group(1), wrap_nb.group(1))))
+        elif transform == "rotational" or vec("rotationAxis") is not None:
             ang = re.search(r"\brotationAngle\s+([-+0-9.eE]+)\s*;", body)
             pairs.append(PeriodicPair(name, other, rotation_axis=vec("rotationAxis"),
                                       rotation_centre=vec("rotationCentre") or (0.0, 0.0, 0.0),
@@ -203,8 +227,9 @@ def wedge_axis(ca, na, aa, cb, nb, ab, where):
     return axis, point
 
 
-def pair_transform(flow, pair: PeriodicPair):
-    """(Q, t, text): x_b = Q x_a + t for the pair, checked against the two patches' faces."""
+def pair_transform(flow, pair: PeriodicPair, wrap=None):
+    """(Q, t, text): x_b = Q x_a + t for the pair, checked against the two patches' faces; ``wrap`` (Q, t) of
+    the pair's periodic pair (PeriodicPair.wrap), under which a face may land on b one period on or back."""
     ca, na, aa = _patch_faces(flow, pair.a)
     cb, nb, ab = _patch_faces(flow, pair.b)
     if pair.rotation_axis is None and pair.translation is None and (pair.wedge or _planes_meet(na, aa, nb, ab)):
@@ -240,8 +265,14 @@ def pair_transform(flow, pair: PeriodicPair):
             # facets cut the curved surface (annularThermalMixer: 1.1e-6 m on 2.3 mm faces); no translation
             t = np.zeros(3)
             text = "none: the two patches coincide (an interface between two meshes)"
-    _check(pair.a, pair.b, Q, t, ca, na, aa, cb, nb, ab, text, pair.source)
-    _check(pair.b, pair.a, Q.T, -Q.T @ t, cb, nb, ab, ca, na, aa, text + " (inverse)", pair.source)
+    others = []
+    if pair.wrap is not None and wrap is not None:
+        Qw, tw = wrap
+        others = [(Qw, tw), (Qw.T, -Qw.T @ tw)]  # (Q = I, t = 0 here: they compose either way round)
+        text = (f"none where the two patches overlap, the rest one period on or back by {pair.wrap[0]!r} <-> "
+                f"{pair.wrap[1]!r} (a sliding interface)")
+    _check(pair.a, pair.b, Q, t, ca, na, aa, cb, nb, ab, text, pair.source, others)
+    _check(pair.b, pair.a, Q.T, -Q.T @ t, cb, nb, ab, ca, na, aa, text + " (inverse)", pair.source, others)
     return Q, t, text
 
 
@@ -249,6 +280,7 @@ def _xyz(v):
     return "(" + ", ".join(f"{float(x):.6g}" for x in v) + ")"
 
 
+PTAB_WIDTH = 13  # a row of the push's table: Q row by row, t, and the row a sliding interface's images wrap by
 COINCIDENT = 0.1  # centroids closer than this many face sizes: the patches coincide (no transform)
 BRUTE_FORCE_PAIRS = 2 * 10**7  # below this many point pairs, nearest neighbours without scipy.spatial
 
@@ -270,12 +302,19 @@ def _nearest(points, targets):
     return dist, index
 
 
-def _check(a, b, Q, t, ca, na, aa, cb, nb, ab, text, source):
+def _check(a, b, Q, t, ca, na, aa, cb, nb, ab, text, source, others=()):
     """a's faces mapped by (Q, t) lie on b, and a's fluid side maps outside b (normals into the fluid opposite).
     "On b": the mapped centre within 0.75 of the larger of its face's and the nearest b face's size from that
-    face's centre (the two sides may be meshed differently, as OpenFOAM's cyclicAMI allows)."""
+    face's centre (the two sides may be meshed differently, as OpenFOAM's cyclicAMI allows); or, mapped on by one
+    of ``others`` ((Q, t) each: a sliding interface's periodic copies), on b there."""
     mapped = ca @ Q.T + t
     dist, j = _nearest(mapped, cb)
+    turn = np.repeat(Q[None], len(ca), axis=0)
+    for Qo, to in others:
+        d, k = _nearest(mapped @ Qo.T + to, cb)
+        better = d < dist
+        dist, j = np.where(better, d, dist), np.where(better, k, j)
+        turn[better] = Qo @ Q
     size = np.sqrt(np.maximum(ab[j], aa))
     far = dist > 0.75 * size + 1e-9 * np.sqrt(ab.sum())
     how = f"the {text} (from {source})"
@@ -285,7 +324,7 @@ def _check(a, b, Q, t, ca, na, aa, cb, nb, ab, text, source):
                          f"on {b!r} under {how}; e.g. the face at {_xyz(ca[i])} m maps to {_xyz(mapped[i])} m, "
                          f"{dist[i]:.3g} m from the nearest face of {b!r}. Give "
                          f"the pair's rotation_axis (and rotation_centre) or translation")
-    facing = np.einsum("ij,ij->i", na @ Q.T, nb[j])
+    facing = np.einsum("ij,ij->i", np.einsum("ikl,il->ik", turn, na), nb[j])
     if np.median(facing) > -0.5:
         raise PatchError(f"periodic pair {a!r} -> {b!r}: under {how} the fluid beside {a!r} maps onto the fluid "
                          f"beside {b!r} (the normals do not face each other: median cosine {np.median(facing):.2f}); "
@@ -330,39 +369,56 @@ def _swapped(p: PeriodicPair) -> PeriodicPair:
     """The same pair seen from b: the inverse transform."""
     if p.rotation_axis is not None:
         ang = None if p.rotation_angle_deg is None else -p.rotation_angle_deg
-        return PeriodicPair(p.b, p.a, p.rotation_axis, p.rotation_centre, ang, None, p.source, p.wedge)
+        return PeriodicPair(p.b, p.a, p.rotation_axis, p.rotation_centre, ang, None, p.source, p.wedge, p.wrap)
     tr = None if p.translation is None else tuple(-x for x in p.translation)
-    return PeriodicPair(p.b, p.a, None, None, None, tr, p.source, p.wedge)
+    return PeriodicPair(p.b, p.a, None, None, None, tr, p.source, p.wedge, p.wrap)
 
 
 def kernel_table(flow, pairs):
-    """(ptab, leaving, texts): the push's table, one row (Q row by row, then t) per direction of each pair, the
+    """(ptab, leaving, texts): the push's table, one row (Q row by row, then t, then the first row of the pair a
+    sliding interface's images wrap by, or -1) per direction of each pair, the
     patch index each row's crossings leave through, and a line per pair saying its transform."""
     rows, leaving, texts = [], [], []
-    for p in pairs:
-        Q, t, text = best_transform(flow, p)
-        rows.append(np.concatenate([Q.ravel(), t]))
+    index = {frozenset((p.a, p.b)): i for i, p in enumerate(pairs)}
+    found = {}  # pair index: (Q, t), the pairs without a wrap first (a sliding interface's check needs its wrap's)
+    for i in sorted(range(len(pairs)), key=lambda i: pairs[i].wrap is not None):
+        p = pairs[i]
+        wrap = None
+        if p.wrap is not None:
+            k = index.get(frozenset(p.wrap))
+            if k is None or pairs[k].wrap is not None:
+                raise PatchError(f"periodic pair {p.a!r} -> {p.b!r} ({p.source}): its periodic patches "
+                                 f"{list(p.wrap)} are not a periodic pair of the run")
+            Qk, tk, _ = found[k]
+            wrap = (Qk, tk) if pairs[k].a == p.wrap[0] else (Qk.T, -Qk.T @ tk)
+        found[i] = best_transform(flow, p, wrap)
+    for i, p in enumerate(pairs):
+        Q, t, text = found[i]
+        # the last column: the first row of the pair an image off the partner wraps by (-1: none)
+        w = -1.0 if p.wrap is None else float(2 * index[frozenset(p.wrap)])
+        rows.append(np.concatenate([Q.ravel(), t, [w]]))
         leaving.append(flow.patch_index(p.a))
         Qi = Q.T
-        rows.append(np.concatenate([Qi.ravel(), -Qi @ t]))
+        rows.append(np.concatenate([Qi.ravel(), -Qi @ t, [w]]))
         leaving.append(flow.patch_index(p.b))
         texts.append(f"periodic {p.a!r} -> {p.b!r}: {text}")
-    ptab = np.ascontiguousarray(np.array(rows, dtype=np.float64).reshape(-1, 12))
+    ptab = np.ascontiguousarray(np.array(rows, dtype=np.float64).reshape(-1, PTAB_WIDTH))
     return ptab, leaving, texts
 
 
-def best_transform(flow, p: PeriodicPair):
+def best_transform(flow, p: PeriodicPair, wrap=None):
     """pair_transform; for a transform read from an OpenFOAM file, whose sign conventions for rotationAngle and
     separationVector this module does not rely on, the opposite sign is tried when the first does not fit."""
     try:
-        return pair_transform(flow, p)
+        return pair_transform(flow, p, wrap)
     except PatchError as first:
         if p.source == "scene" or (p.rotation_angle_deg is None and p.translation is None):
             raise
         flipped = PeriodicPair(p.a, p.b, p.rotation_axis, p.rotation_centre,
                                None if p.rotation_angle_deg is None else -p.rotation_angle_deg,
-                               None if p.translation is None else tuple(-x for x in p.translation), p.source)
+                               None if p.translation is None else tuple(-x for x in p.translation), p.source,
+                               p.wedge, p.wrap)
         try:
-            return pair_transform(flow, flipped)
+            return pair_transform(flow, flipped, wrap)
         except PatchError:
             raise first from None

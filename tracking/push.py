@@ -42,7 +42,7 @@ from .forces import (
     thermophoresis_coeff,
 )
 from .integrate import etd, phi
-from .locate import MAX_WALK, inset, locate_beside, locate_point, prefetch_row, walk
+from .locate import MAX_WALK, inset, locate_beside, locate_point, move_into, nearest_beside, prefetch_row, walk
 
 
 @intrinsic
@@ -96,7 +96,7 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
              F, tets, nbr, tetL, tet_cell, U, props, near_wall, wall_nrm,
              btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
              lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
-             temp, cpp, ttab, ptab):
+             temp, cpp, ttab, ptab, pmask):
     # the particles' small vectors: views of two allocations per chunk (one each per particle was ~7 % of the push
     # in malloc/free)
     wk = np.empty(84)
@@ -608,18 +608,42 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                         if not refl:
                             _identity(R)
                             refl = True
-                        for m in range(3):  # R <- Q R
-                            r0, r1, r2 = R[0, m], R[1, m], R[2, m]
-                            for q in range(3):
-                                R[q, m] = ptab[j, 3 * q] * r0 + ptab[j, 3 * q + 1] * r1 + ptab[j, 3 * q + 2] * r2
+                        _turn(ptab, j, R)
                         if disp == 1:  # the eddy's velocity is a vector of the fluid: it turns with the flow
-                            e0, e1, e2 = du0, du1, du2
-                            du0 = ptab[j, 0] * e0 + ptab[j, 1] * e1 + ptab[j, 2] * e2
-                            du1 = ptab[j, 3] * e0 + ptab[j, 4] * e1 + ptab[j, 5] * e2
-                            du2 = ptab[j, 6] * e0 + ptab[j, 7] * e1 + ptab[j, 8] * e2
+                            du0, du1, du2 = _turned(ptab, j, du0, du1, du2)
                         s_tot = s_tot + s * (1.0 - s_tot)
-                        k3 = locate_beside(xs, F, nbr, btype, PERIODIC + (j ^ 1), lg_origin, lg_inv_h, lg_dims,
-                                           lg_start, lg_items, PERIODIC_REACH)
+                        w0 = int(ptab[j, 12])
+                        if w0 < 0:
+                            k3 = locate_beside(xs, F, tets, pmask, 1 << (j ^ 1), lg_origin, lg_inv_h, lg_dims,
+                                               lg_start, lg_items, PERIODIC_REACH)
+                        else:
+                            # a sliding interface (cyclicPeriodicAMI): the image lies on the partner, or off its
+                            # extent and then on its periodic copy one period on or back (the wrap pair's rows w0,
+                            # w0 + 1): whichever lies in, or nearest, a tet beside the partner
+                            k3, v3, d3 = nearest_beside(xs, F, tets, pmask, 1 << (j ^ 1), lg_origin, lg_inv_h,
+                                                        lg_dims, lg_start, lg_items)
+                            wbest = -1
+                            for w in (w0, w0 + 1):
+                                _moved(ptab, w, xs, tmp3)
+                                kw, vw, dw = nearest_beside(tmp3, F, tets, pmask, 1 << (j ^ 1), lg_origin,
+                                                            lg_inv_h, lg_dims, lg_start, lg_items)
+                                if dw < d3:
+                                    k3, v3, d3, wbest = kw, vw, dw, w
+                            if k3 >= 0 and v3 >= -PERIODIC_REACH:
+                                if wbest >= 0:
+                                    _moved(ptab, wbest, xs, tmp3)
+                                    for q in range(3):
+                                        xs[q] = tmp3[q]
+                                        tmpn[q] = Dl[q]
+                                    for q in range(3):
+                                        Dl[q] = (ptab[wbest, 3 * q] * tmpn[0] + ptab[wbest, 3 * q + 1] * tmpn[1]
+                                                 + ptab[wbest, 3 * q + 2] * tmpn[2])
+                                    _turn(ptab, wbest, R)
+                                    if disp == 1:
+                                        du0, du1, du2 = _turned(ptab, wbest, du0, du1, du2)
+                                move_into(xs, F, k3)
+                            else:
+                                k3 = -1
                         if k3 < 0:
                             event = 3
                             lost_why[p] = LOST_PERIODIC
@@ -801,6 +825,30 @@ def _wall_normal_quadratic(u, lam, k, tets, F, wn, U):
     return w, g0, g1, g2
 
 
+@numba.njit(cache=True, error_model="numpy")
+def _moved(ptab, j, x, out):
+    """out = Q x + t for row j of the periodic table."""
+    for q in range(3):
+        out[q] = ptab[j, 9 + q] + ptab[j, 3 * q] * x[0] + ptab[j, 3 * q + 1] * x[1] + ptab[j, 3 * q + 2] * x[2]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _turn(ptab, j, R):
+    """R <- Q R, Q the rotation of row j of the periodic table (at a crossing the velocity and spin at the step's
+    end turn with it)."""
+    for m in range(3):
+        r0, r1, r2 = R[0, m], R[1, m], R[2, m]
+        for q in range(3):
+            R[q, m] = ptab[j, 3 * q] * r0 + ptab[j, 3 * q + 1] * r1 + ptab[j, 3 * q + 2] * r2
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _turned(ptab, j, e0, e1, e2):
+    """Q e for the rotation Q of row j of the periodic table."""
+    return (ptab[j, 0] * e0 + ptab[j, 1] * e1 + ptab[j, 2] * e2, ptab[j, 3] * e0 + ptab[j, 4] * e1 + ptab[j, 5] * e2,
+            ptab[j, 6] * e0 + ptab[j, 7] * e1 + ptab[j, 8] * e2)
+
+
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def _identity(R):
     for i in range(3):
@@ -844,7 +892,7 @@ def push(idx, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rho
          F, tets, nbr, tetL, tet_cell, U, props, near_wall, wall_nrm,
          btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
          lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
-         temp, cpp, ttab, ptab):
+         temp, cpp, ttab, ptab, pmask):
     # chunks of particles, not one call per particle: a call reference-counts its 48 arrays (atomic operations
     # on counters both threads share; ~10 % of the push when it was called per particle).  A fixed number of
     # chunks: numba.get_num_threads() here would make the kernel uncacheable (a dynamic global)
@@ -856,7 +904,7 @@ def push(idx, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rho
                  F, tets, nbr, tetL, tet_cell, U, props, near_wall, wall_nrm,
                  btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
                  lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
-                 temp, cpp, ttab, ptab)
+                 temp, cpp, ttab, ptab, pmask)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")

@@ -33,18 +33,23 @@ import numba
 import numpy as np
 
 from .flow import _interp
-from .locate import locate_into
+from .locate import locate_beside, record_vertices
 
 MAX_PASSES = 100   # of the averaging; a conformal seam agrees after one, pipeCyclic's after ~35
 TOLERANCE = 1e-5   # of the mean speed: a pass that changes no value by more has converged
+# how far off the partner's tets (barycentric) a seam point's image may lie and still take a value from them: the
+# file's coordinate round-off, not an interface's gaps (a value at a point moved across the gap would drift the
+# averaging: 0.037 m/s in the two-ring test's exact linear field, against nothing with the gaps left out)
+IMAGE_REACH = 1e-3
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _image_tets(Y, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
-    """The tet at each point of Y (moved in place into its closure, as the push's periodic images are), or -1."""
+def _image_tets(Y, F, tets, on_partner, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
+    """The tet beside the partner patch at each point of Y (moved in place into its closure, as the push's
+    periodic images are: locate.locate_beside), or -1.  ``on_partner``: 1 at the partner's points, else 0."""
     out = np.empty(Y.shape[0], dtype=np.int64)
     for p in range(Y.shape[0]):
-        out[p] = locate_into(Y[p], F, g_origin, g_inv_h, g_dims, g_start, g_items, tol)
+        out[p] = locate_beside(Y[p], F, tets, on_partner, 1, g_origin, g_inv_h, g_dims, g_start, g_items, tol)
     return out
 
 
@@ -55,11 +60,27 @@ def patch_points(flow, patch: int) -> np.ndarray:
     return np.unique(tris)
 
 
-def _images(flow, points, Q, t):
-    """The images Q x + t of ``points`` (moved into their tets' closures) and their tets (-1: none)."""
+def _images(flow, points, Q, t, partner, wraps=()):
+    """The images Q x + t of ``points`` on patch index ``partner`` (moved into the closures of the tets beside
+    it), their tets (-1: none) and the rotation of each that maps velocities back (Q, or for an image one period
+    on or back of a sliding interface, by ``wraps`` ((Q, t) each), the two together)."""
     g = flow.grid
+    vertices = record_vertices(flow.F)
+    on_partner = np.zeros(len(flow.mesh.points), dtype=np.int64)
+    on_partner[patch_points(flow, partner)] = 1
     Y = np.ascontiguousarray(flow.mesh.points[points] @ Q.T + t)
-    return Y, _image_tets(Y, flow.F, g.origin, g.inv_h, g.dims, g.start, g.items, 1e-3)
+    tets = _image_tets(Y, flow.F, vertices, on_partner, g.origin, g.inv_h, g.dims, g.start, g.items, IMAGE_REACH)
+    back = np.repeat(Q[None], len(points), axis=0)
+    for Qw, tw in wraps:
+        miss = np.flatnonzero(tets < 0)
+        if not len(miss):
+            break
+        Yw = np.ascontiguousarray(Y[miss] @ Qw.T + tw)
+        tw_ = _image_tets(Yw, flow.F, vertices, on_partner, g.origin, g.inv_h, g.dims, g.start, g.items,
+                          IMAGE_REACH)
+        hit = tw_ >= 0
+        Y[miss[hit]], tets[miss[hit]], back[miss[hit]] = Yw[hit], tw_[hit], Qw @ Q
+    return Y, tets, back
 
 
 def _still_wall_corners(flow, walls, seam, speed):
@@ -88,7 +109,9 @@ def _still_wall_corners(flow, walls, seam, speed):
 
 def make_seams_continuous(flow, pairs, walls=(), max_passes: int = MAX_PASSES) -> list[str]:
     """Make the point velocities of each periodic pair's two patches agree with the other side's (see the module).
-    ``pairs``: (patch a, patch b, Q, t) with x_b = Q x_a + t; ``walls``: the wall patches' indices.  Done once per
+    ``pairs``: (patch a, patch b, Q, t[, wrap]) with x_b = Q x_a + t, and for a sliding interface the (Q, t) of its
+    periodic pair, by which an image off b lands on b's copy one period on or back (None: none); ``walls``: the
+    wall patches' indices.  Done once per
     flow: a second call (another tracker on the same flow) changes nothing.  Returns a line per pair saying how much
     the values moved."""
     done = getattr(flow, "seams_made_continuous", None)
@@ -98,26 +121,33 @@ def make_seams_continuous(flow, pairs, walls=(), max_passes: int = MAX_PASSES) -
         flow.U = flow.U.copy()
     U, tets_of = flow.U, flow.mesh.tets
     speed = float(np.mean(np.linalg.norm(U, axis=1)))
-    ends = [(patch_points(flow, flow.patch_index(a)), patch_points(flow, flow.patch_index(b))) for a, b, _, _ in pairs]
+    pairs = [tuple(p) + (None,) * (5 - len(p)) for p in pairs]
+    ends = [(patch_points(flow, flow.patch_index(a)), patch_points(flow, flow.patch_index(b)))
+            for a, b, *_ in pairs]
     seam = np.unique(np.concatenate([np.concatenate(e) for e in ends])) if ends else np.zeros(0, np.int64)
     # where a seam meets a still wall the velocity is the wall's, 0 (foamToVTK gives these points the coupled
     # patch's value: pipeCyclic's up to 0.8 m/s); they stay 0 and the seam's other points are averaged with them
     corners, corner_speed = _still_wall_corners(flow, walls, seam, speed)
     U[corners] = 0.0
     sides = []  # (points, their images, the images' tets, the rotation back to the points' side) per side
-    for (pa, pb), (_a, _b, Q, t) in zip(ends, pairs, strict=True):
-        for points, Qs, ts, back in ((pa, Q, t, Q), (pb, Q.T, -Q.T @ t, Q.T)):
+    for (pa, pb), (a, b, Q, t, wrap) in zip(ends, pairs, strict=True):
+        wraps = () if wrap is None else (wrap, (wrap[0].T, -wrap[0].T @ wrap[1]))
+        for points, Qs, ts, partner in ((pa, Q, t, b), (pb, Q.T, -Q.T @ t, a)):
             points = np.setdiff1d(points, corners)
-            Y, tets = _images(flow, points, Qs, ts)
+            Y, tets, back = _images(flow, points, Qs, ts, flow.patch_index(partner), wraps)
             found = tets >= 0
-            sides.append((points[found], Y[found], tets[found], back, int((~found).sum())))
+            back = back[found]
+            one = len(back) == 0 or bool(np.all(back == back[0]))  # one rotation back for the whole side
+            sides.append((points[found], Y[found], tets[found], back[0] if one else back, int((~found).sum())))
     read = [U[side[0]].copy() for side in sides]
     for _ in range(max_passes):  # each side's values: the mean of its own and the other side's, until they agree
         new = []
         for points, Y, tets, back, _missing in sides:
             other = np.empty((len(points), 3))
             _interp(flow.F, tets_of, U, tets, Y, other)
-            new.append(0.5 * (U[points] + other @ back))  # rows: v @ Q is Q^T v, the velocity turned back
+            # rows: v @ Q is Q^T v, the velocity turned back
+            turned = other @ back if back.ndim == 2 else np.einsum("ni,nij->nj", other, back)
+            new.append(0.5 * (U[points] + turned))
         change = max((float(np.abs(v - U[side[0]]).max()) for v, side in zip(new, sides, strict=True) if len(v)),
                      default=0.0)
         for v, side in zip(new, sides, strict=True):
@@ -125,7 +155,7 @@ def make_seams_continuous(flow, pairs, walls=(), max_passes: int = MAX_PASSES) -
         if change <= TOLERANCE * max(speed, 1e-300):
             break
     notes = []
-    for k, (a, b, _Q, _t) in enumerate(pairs):
+    for k, (a, b, *_) in enumerate(pairs):
         two = sides[2 * k: 2 * k + 2]
         moved = np.concatenate([np.linalg.norm(U[s[0]] - r, axis=1) for s, r in zip(two, read[2 * k: 2 * k + 2],
                                                                                     strict=True)])

@@ -157,6 +157,13 @@ class Tracker:
         for j, patch in enumerate(leaving):  # a periodic patch's faces: PERIODIC + the row of its crossings
             ptype[patch] = K.PERIODIC + j
         self.btype = np.ascontiguousarray(ptype[flow.face_patch[tm.btri_face]])
+        # each point's periodic patches, bit j for the patch of row j (the push's images go into a tet with a
+        # vertex on the partner patch: locate.nearest_beside); one zero where nothing is periodic
+        self.pmask = np.zeros(len(tm.points) if leaving else 1, dtype=np.int64)
+        if len(leaving) > 62:
+            raise InputError(f"{len(leaving) // 2} periodic pairs: at most 31")
+        for j in range(len(leaving)):
+            np.bitwise_or.at(self.pmask, tm.btri[self.btype == K.PERIODIC + j].ravel(), np.int64(1) << j)
         # the push's per-tet records (frame, neighbours, vertex ids: tracking/locate.py tet_records, one 128-byte
         # row per tet) are the flow's, prepared (or loaded from the cache) with it
         rec = flow.F
@@ -227,11 +234,14 @@ class Tracker:
             ip[K.IP_BROWN] = 1
         if self.periodic:  # one fluid velocity at each seam point, not one per side (tracking/seams.py); last,
             # once every argument has been checked: it changes the flow
-            rows = self.ptab[0::2]  # a -> b of each pair: Q row by row, then t
+            pt = self.ptab
             walls = [flow.patch_index(n) for n, kind in self.patch_types.items() if kind == "wall"]
-            self.periodic_notes += make_seams_continuous(flow, [(p.a, p.b, r[:9].reshape(3, 3), r[9:])
-                                                                for p, r in zip(self.periodic, rows, strict=True)],
-                                                         walls)
+            seams = []
+            for p, r in zip(self.periodic, pt[0::2], strict=True):  # a -> b of each pair: Q row by row, t, wrap
+                w = int(r[12])
+                seams.append((p.a, p.b, r[:9].reshape(3, 3), r[9:12],
+                              None if w < 0 else (pt[w, :9].reshape(3, 3), pt[w, 9:12])))
+            self.periodic_notes += make_seams_continuous(flow, seams, walls)
 
     def _mean_free_path_table(self, law):
         """The mean free path at the flow's points (or cells) from its viscosity, density and temperature, as a
@@ -349,7 +359,7 @@ class Tracker:
                    self.wall_point_normal,
                    self.btype, W.TRI, W.TN, W.tlo, W.thi, wg.origin, wg.inv_h, wg.dims, wg.start, wg.items,
                    lg.origin, lg.inv_h, lg.dims, lg.start, lg.items, self.ip, fp, prof, pid, dstate, dcount,
-                   self.turb, temp, cpp, self.ttab, self.ptab)
+                   self.turb, temp, cpp, self.ttab, self.ptab, self.pmask)
             st = status[idx]
             esc = idx[st == K.ESCAPED]
             if len(esc):

@@ -205,7 +205,8 @@ def test_cyclicAMI_seam_jump_shrinks():
     agree to 0.01 m/s (what is left: a few triangles where the seam meets the inlet or the outlet, split along
     other diagonals on the two sides)."""
     from tracking.flow import _interp
-    from tracking.seams import _image_tets
+    from tracking.locate import record_vertices
+    from tracking.seams import _image_tets, patch_points
 
     flow = FlowField.from_file(CASE, velocity="U", density=1.2, viscosity=1.8e-5)
     rot = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])  # side1 -> side2: -90 deg about x
@@ -215,11 +216,17 @@ def test_cyclicAMI_seam_jump_shrinks():
     w = np.random.default_rng(3).dirichlet(np.ones(3), len(tris))
     X = np.einsum("ij,ijk->ik", w, tm.points[tris])  # a random point on each triangle of side1
 
+    def beside(name):
+        on = np.zeros(len(tm.points), dtype=np.int64)
+        on[patch_points(flow, flow.patch_index(name))] = 1
+        return on
+
     def jump():
         out = []
-        for Y, R in ((X.copy(), np.eye(3)), (X @ rot.T, rot)):
+        for Y, R, side in ((X.copy(), np.eye(3), "side1"), (X @ rot.T, rot, "side2")):
             Y = np.ascontiguousarray(Y)
-            tets = _image_tets(Y, flow.F, g.origin, g.inv_h, g.dims, g.start, g.items, 1e-3)
+            tets = _image_tets(Y, flow.F, record_vertices(flow.F), beside(side), g.origin, g.inv_h, g.dims, g.start,
+                               g.items, 1e-3)
             assert (tets >= 0).all()
             v = np.empty((len(Y), 3))
             _interp(flow.F, tm.tets, flow.U, tets, Y, v)
@@ -369,22 +376,27 @@ def _two_rings(n_in, n_out, r_if=3.0):
     """An annulus r 1..5 in two rings meshed apart (their own points at r = r_if, n_in and n_out cells around):
     the inner ring's patch 'if_in' and the outer ring's 'if_out' lie on one circle, each a polygon inscribed in
     it with other vertices, as a rotor's and a stator's zones meet at an AMI."""
-    import meshio
-
     rings = [meshgen.annulus((6, n_in, 1), r_in=1.0, r_out=r_if, jitter=0.0),
              meshgen.annulus((6, n_out, 1), r_in=r_if, r_out=5.0, jitter=0.0, seed=1)]
-    rename = [{"outer": "if_in"}, {"inner": "if_out"}]
-    points, blocks, tags, names = [], [], [], {}
-    for m, ren, off in zip(rings, rename, (0, len(rings[0].points)), strict=True):
+    m = _meshed_apart(rings, [{"outer": "if_in"}, {"inner": "if_out"}])
+    m.point_data["U"] = np.column_stack([-m.points[:, 1], m.points[:, 0], 0 * m.points[:, 0]])
+    return FlowField.from_meshio(m, velocity="U", density=1.2, viscosity=1.8e-5)
+
+
+def _meshed_apart(meshes, renames):
+    """meshgen meshes side by side, each with its own points, their patches renamed (``renames``, one dict each)."""
+    import meshio
+
+    points, blocks, tags, names, off = [], [], [], {}, 0
+    for m, ren in zip(meshes, renames, strict=True):
         back = {int(v[0]): ren.get(k, k) for k, v in m.field_data.items()}
         points.append(m.points)
         for block, tag in zip(m.cells, m.cell_data["patch"], strict=True):
             blocks.append((block.type, block.data + off))
             tags.append(np.array([names.setdefault(back[int(t)], len(names) + 1) if t > 0 else 0 for t in tag]))
-    m = meshio.Mesh(np.vstack(points), blocks, cell_data={"patch": tags},
-                    field_data={k: np.array([v, 2]) for k, v in names.items()})
-    m.point_data["U"] = np.column_stack([-m.points[:, 1], m.points[:, 0], 0 * m.points[:, 0]])
-    return FlowField.from_meshio(m, velocity="U", density=1.2, viscosity=1.8e-5)
+        off += len(m.points)
+    return meshio.Mesh(np.vstack(points), blocks, cell_data={"patch": tags},
+                       field_data={k: np.array([v, 2]) for k, v in names.items()})
 
 
 def test_interface_between_two_meshes_matches_exact_solution():
@@ -431,3 +443,41 @@ def test_a_closed_interface_is_no_pair_of_planes():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert _planes_meet(n, a, -n, a) is False
+
+
+def test_sliding_interface_wraps_by_its_periodic_pair():
+    """Two channels periodic in y (period 1) meet at x = 1, meshed apart, the second slid by 0.3 in y (OpenFOAM's
+    cyclicPeriodicAMI: the oscillatingInletPeriodicAMI2D tutorial's inlet channel moves up and down along its
+    outlet channel).  Where the two sides overlap a crossing goes straight on; below y = 0.3 it comes in through
+    the second channel's periodic copy one period on.  Tracers in the uniform oblique flow (1, 0.37, 0) leave at
+    x = 2 at y = y0 + 0.37 t brought into the second channel's period [0.3, 1.3), exactly (1e-9: the images lie on
+    the partner's faces, which are planes)."""
+    left = meshgen.box((8, 6, 2), hi=(1.0, 1.0, 0.2), jitter=0.05, seed=2)
+    right = meshgen.box((7, 5, 2), lo=(1.0, 0.3, 0.0), hi=(2.0, 1.3, 0.2), jitter=0.05, seed=3)
+    m = _meshed_apart([left, right], [{"+x": "if_a", "-y": "ly0", "+y": "ly1", "-z": "lz0", "+z": "lz1"},
+                                      {"-x": "if_b", "-y": "ry0", "+y": "ry1", "-z": "rz0", "+z": "rz1"}])
+    U = np.array([1.0, 0.37, 0.0])
+    m.point_data["U"] = np.tile(U, (len(m.points), 1))
+    flow = FlowField.from_meshio(m, velocity="U", density=1.2, viscosity=1.8e-5)
+    types = {"-x": "inlet", "+x": "outlet", **{f"{s}z{i}": "symmetry" for s in "lr" for i in "01"}}
+    pairs = [("ly0", "ly1"), ("ry0", "ry1"), {"patches": ["if_a", "if_b"], "wrap": ["ry0", "ry1"]}]
+    tr = Tracker(flow, patch_types=types, periodic=pairs, drag="stokes", slip_correction=False, max_time=5.0)
+    assert tr.periodic_notes[2] == ("periodic 'if_a' -> 'if_b': none where the two patches overlap, the rest one "
+                                    "period on or back by 'ry0' <-> 'ry1' (a sliding interface)")
+    n = 25
+    y0 = np.linspace(0.02, 0.98, n)
+    X = np.column_stack([np.full(n, 0.05), y0, np.full(n, 0.1)])
+    res = tr.run(X, 10e-6, 2500.0, velocities=np.tile(U, (n, 1)))
+    assert res.counts["escaped"] == n
+    np.testing.assert_allclose(res.position[:, 0], 2.0, atol=1e-9)
+    np.testing.assert_allclose(res.position[:, 1], (y0 + 0.37 * 1.95 - 0.3) % 1.0 + 0.3, atol=1e-9)
+    np.testing.assert_allclose(res.time, 1.95, atol=1e-9)
+    # and the same runs backwards: the flow reversed, from x = 1.95 back to the inlet at x = 0
+    back = Tracker(flow, patch_types={**types, "-x": "outlet", "+x": "inlet"}, periodic=pairs, drag="stokes",
+                   slip_correction=False, max_time=5.0)
+    flow.U *= -1.0
+    Xb = np.column_stack([np.full(n, 1.95), 0.3 + y0, np.full(n, 0.1)])
+    res = back.run(Xb, 10e-6, 2500.0, velocities=np.tile(-U, (n, 1)))
+    flow.U *= -1.0
+    assert res.counts["escaped"] == n
+    np.testing.assert_allclose(res.position[:, 1], (0.3 + y0 - 0.37 * 1.95) % 1.0, atol=1e-9)
