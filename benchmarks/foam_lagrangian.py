@@ -109,6 +109,9 @@ def copy_frozen_flow(flow: Path, case: Path) -> None:
                    key=lambda d: float(d.name))
     (case / "0").mkdir()
     shutil.copy(times[-1] / "U", case / "0" / "U")
+    moved = times[-1] / "polyMesh" / "points"  # a moving mesh (mixerVesselAMI2D's rotor): the points at that time
+    if moved.is_file():
+        shutil.copy(moved, case / "constant" / "polyMesh" / "points")
 
 
 def write_system(case: Path, end_time: float, delta_t: float) -> None:
@@ -157,8 +160,10 @@ value           (0 0 0);
 def write_cloud(case: Path, diameters, points, u0, rho_p: float, interactions: str, post_patches: str) -> None:
     """constant/kinematicCloudProperties: one parcel (of one particle) of each diameter at each point, started at
     ``u0`` at time 0; sphereDrag, analytical integration, maxCo 0.3, cellPoint velocity; ``interactions`` the
-    localInteraction patch list (every patch must be named), ``post_patches`` those whose hits patchPostProcessing
-    records (what :func:`stuck_per_diameter` reads)."""
+    localInteraction patch list (every patch must be named), or None: standardWallInteraction, every wall sticks
+    (localInteraction must name an AMI's patches too and then takes them for walls: mixerVesselAMI2D's parcels
+    piled up outside its interface, 324 of 381 active ones within 5 mm of it, with a rebound entry there);
+    ``post_patches`` those whose hits patchPostProcessing records (what :func:`stuck_per_diameter` reads)."""
     body = "\n".join(f"({p[0]:.17g} {p[1]:.17g} {p[2]:.17g})" for p in points)
     (case / "constant" / "positions").write_text(
         foam("vectorField", "constant", "positions", f"\n{len(points)}\n(\n{body}\n)\n"))
@@ -177,6 +182,12 @@ def write_cloud(case: Path, diameters, points, u0, rho_p: float, interactions: s
                 fixedValueDistribution {{ value {d:g}; }}
             }}
         }}""" for i, d in enumerate(diameters))
+    if interactions is None:
+        interaction_model = "    patchInteractionModel standardWallInteraction;\n" \
+                            "    standardWallInteractionCoeffs { type stick; }"
+    else:
+        interaction_model = ("    patchInteractionModel localInteraction;\n    localInteractionCoeffs\n    {\n"
+                             f"        patches\n        (\n{interactions}\n        );\n    }}")
     (case / "constant" / "kinematicCloudProperties").write_text(
         foam("dictionary", "constant", "kinematicCloudProperties", f"""
 solution
@@ -211,14 +222,7 @@ subModels
 {models}
     }}
     dispersionModel none;
-    patchInteractionModel localInteraction;
-    localInteractionCoeffs
-    {{
-        patches
-        (
-{interactions}
-        );
-    }}
+{interaction_model}
     surfaceFilmModel none;
     stochasticCollisionModel none;
     collisionModel none;
