@@ -73,7 +73,7 @@ class Engine:
         check_temperature_ranges(scene, flow, self.models)  # the DEM's temperature tables cover every impact
         self.tracker = make_tracker(scene, flow, types, self.models, seed)
         self.notes = (list(flow.notes) + flow.gas_notes + self.tracker.gas_notes  # how it was read, joined
-                      + list(self.tracker.periodic_notes))
+                      + list(self.tracker.periodic_notes) + list(self.tracker.frame_notes))
         self.injector = Injector(flow, scene.particles, spec.count, spec.seed, self.types)
         material = scene.library.material(scene.particles["material"])
         self.rho_p = material.density

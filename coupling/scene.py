@@ -162,6 +162,19 @@ DISTRIBUTION = {
     "count": Key(int, REQUIRED, lambda v: None if 1 <= v <= MAX_PARTICLES else
                  f"must be an integer in [1, {MAX_PARTICLES:.0e}] (diameter classes)"),
 }
+def _rotating_frame(v):
+    from tracking.errors import InputError
+    from tracking.frame import RotatingFrame
+
+    if isinstance(v, str):
+        return None if v == "case" else "must be 'case' or a table { omega = rad/s, axis = [...], origin = [...] }"
+    try:
+        RotatingFrame.parse(v, where="[physics] rotating_frame")
+    except InputError as e:
+        return str(e).removeprefix("[physics] rotating_frame: ").removeprefix("[physics] rotating_frame ")
+    return None
+
+
 PHYSICS = {
     "drag": Key(str, "schiller_naumann", one_of("stokes", "schiller_naumann")),
     "slip_correction": Key(bool, True),
@@ -180,6 +193,9 @@ PHYSICS = {
     # the plain linear interpolation, or in the tets on a wall a wall-normal velocity ~ d^2 (continuity at a no-slip
     # wall; tracking/push.py _wall_normal_quadratic, docs/tracking.md "Near-wall velocity")
     "near_wall_velocity": Key(str, "linear", one_of("linear", "quadratic")),
+    # the flow's velocities are relative to a frame turning at omega [rad/s] (or rpm) about axis through origin, or
+    # 'case': an OpenFOAM SRF case's constant/SRFProperties; the particles are tracked in it (tracking/frame.py)
+    "rotating_frame": Key((dict, str), None, _rotating_frame),
 }
 WALL_COMMON = {
     "model": Key(str, "dem", one_of(*WALL_MODELS)),

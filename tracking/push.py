@@ -84,10 +84,11 @@ PATCH_TYPES = {"wall": WALL, "inlet": INLET, "outlet": OUTLET, "symmetry": SYMME
 # integer parameters
 (IP_DRAG, IP_SLIP, IP_GRAV, IP_SAFF, IP_MAGNUS, IP_ROT, IP_SCHEME, IP_MAXSTEPS, IP_MAXBOUNCE, IP_INTERP,
  IP_RHOCOL, IP_MUCOL, IP_HASWALL, IP_DISP, IP_DLIFE, IP_SEED, IP_THERM, IP_THPH, IP_BROWN, IP_MFPCOL,
- IP_NEARWALL, N_IP) = range(22)
+ IP_NEARWALL, IP_FRAME, N_IP) = range(23)
 # float parameters
 (FP_COURANT, FP_TAULIM, FP_MAXDT, FP_TEND, FP_TOL, FP_MFP, FP_RHO, FP_MU, FP_GX, FP_GY, FP_GZ, FP_DTSCALE,
- FP_KG, FP_CPG, FP_KP, N_FP) = range(16)
+ FP_KG, FP_CPG, FP_KP, FP_OMX, FP_OMY, FP_OMZ, FP_OX, FP_OY, FP_OZ, N_FP) = range(22)
+FRAME_TURN = 0.05  # a rotating frame: at most this angle [rad] of its turn per step (tracking/frame.py)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -146,6 +147,9 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
         # switches and parameters read once (in the loop every read is a load: the kernel's stores may alias them)
         saff, magnus, rot = ip[IP_SAFF] > 0, ip[IP_MAGNUS] > 0, ip[IP_ROT] > 0
         grav, haswall = ip[IP_GRAV] > 0, ip[IP_HASWALL] > 0
+        frame = ip[IP_FRAME] > 0  # the flow is given in a frame turning at Omega about the line through o
+        W0, W1, W2, o0_, o1_, o2_ = fp[FP_OMX], fp[FP_OMY], fp[FP_OMZ], fp[FP_OX], fp[FP_OY], fp[FP_OZ]
+        wturn = math.sqrt(W0 * W0 + W1 * W1 + W2 * W2)
         nearwall = ip[IP_NEARWALL] > 0 and interp == 0  # the wall-normal velocity ~ d^2 in the wall tets
         maxsteps, maxbounce = ip[IP_MAXSTEPS], ip[IP_MAXBOUNCE]
         rhocol, mucol = ip[IP_RHOCOL], ip[IP_MUCOL]
@@ -333,6 +337,15 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                     a[0] = ag0
                     a[1] = ag1
                     a[2] = ag2
+            if frame:  # Coriolis -2 Omega x v and centrifugal -Omega x (Omega x r), constant over the step like
+                # gravity (the velocities are relative to the frame: the gas's as given, the particle's here)
+                q0, q1, q2 = x[0] - o0_, x[1] - o1_, x[2] - o2_
+                c0_ = W1 * q2 - W2 * q1
+                c1_ = W2 * q0 - W0 * q2
+                c2_ = W0 * q1 - W1 * q0
+                a[0] -= 2.0 * (W1 * v[2] - W2 * v[1]) + (W1 * c2_ - W2 * c1_)
+                a[1] -= 2.0 * (W2 * v[0] - W0 * v[2]) + (W2 * c0_ - W0 * c2_)
+                a[2] -= 2.0 * (W0 * v[1] - W1 * v[0]) + (W0 * c1_ - W1 * c0_)
             if thph:  # Talbot et al. (1980): a = -c grad T, constant over the step like gravity
                 cth = thermophoresis_coeff(d, rp, rho, mu, mfp, kg, kp, Tg)
                 g0, g1, g2 = _tet_grad(ttab, tets, F, k, 0)
@@ -378,6 +391,8 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                     dt = courant * room / rate
             if tau < np.inf:
                 dt = min(dt, taulim * tau)
+            if frame:
+                dt = min(dt, FRAME_TURN / wturn)
             dt = min(dt, maxdt)
             if dtcap < dt:
                 dt = dtcap
@@ -433,6 +448,21 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                         continue
                     dtn = dt * (5.0 if err <= 0.0 else min(5.0, 0.9 * math.sqrt(tl / err)))
                 break
+            if frame:  # the frame's accelerations to second order (Heun): half their change over the step, taken
+                # as one more constant acceleration da, whose response is da tau e in v and da tau (dt - tau e) in x
+                da0, da1, da2 = _frame_change(W0, W1, W2, x[0] - o0_, x[1] - o1_, x[2] - o2_, v[0], v[1], v[2],
+                                              D[0], D[1], D[2], vend[0], vend[1], vend[2])
+                if tau == np.inf:
+                    cv, cx = dt, 0.5 * dt * dt
+                else:
+                    e = phi(dt, tau)
+                    cv, cx = tau * e, tau * (dt - tau * e)
+                vend[0] += cv * da0
+                vend[1] += cv * da1
+                vend[2] += cv * da2
+                D[0] += cx * da0
+                D[1] += cx * da1
+                D[2] += cx * da2
             if brown:  # Li & Ahmadi (1992) noise: the exact Ornstein-Uhlenbeck increment over dt (tracking/brownian.py)
                 bkey = step_key(rkey, t)
                 av, cxv, ax = ou_coefficients(dt, tau, s2b)
@@ -823,6 +853,19 @@ def _wall_normal_quadratic(u, lam, k, tets, F, wn, U):
     u[1] -= cf * n1
     u[2] -= cf * n2
     return w, g0, g1, g2
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _frame_change(W0, W1, W2, q0, q1, q2, v0, v1, v2, D0, D1, D2, w0, w1, w2):
+    """Half the change of the frame's acceleration -2 Omega x v - Omega x (Omega x r) from the step's start (r = q,
+    velocity v) to its end (q + D, w): the trapezoidal correction of taking it constant at its start value."""
+    dv0, dv1, dv2 = w0 - v0, w1 - v1, w2 - v2
+    c0 = W1 * D2 - W2 * D1  # Omega x D: the change of Omega x r
+    c1 = W2 * D0 - W0 * D2
+    c2 = W0 * D1 - W1 * D0
+    return (-(W1 * dv2 - W2 * dv1) - 0.5 * (W1 * c2 - W2 * c1),
+            -(W2 * dv0 - W0 * dv2) - 0.5 * (W2 * c0 - W0 * c2),
+            -(W0 * dv1 - W1 * dv0) - 0.5 * (W0 * c1 - W1 * c0))
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -13,6 +13,7 @@ from .errors import FlowFieldError, InputError
 from .fates import ACTIVE, ESCAPED, LOST, STUCK, ImpactLog, TrackResult
 from .flow import _interp
 from .forces import DRAG_MODELS
+from .frame import RotatingFrame
 from .gas import KineticMeanFreePath
 from .integrate import SCHEMES
 from .locate import RECORD_WIDTH, record_neighbours, record_vertices
@@ -54,6 +55,9 @@ class Tracker:
     brownian: Brownian motion (Li & Ahmadi 1992) at the gas temperature (needs temperature= and drag), its
     Ornstein-Uhlenbeck step integrated exactly (tracking.brownian); random numbers from the particle's stream of
     seed and run(ids=...), keyed per step by its start time.
+    rotating_frame: None, or the frame the flow's velocities are relative to (a tracking.frame.RotatingFrame, a
+    dict {'omega': rad/s, 'axis': [...], 'origin': [...]}, or 'case': an OpenFOAM case's SRFProperties): the
+    particles are tracked in it with its Coriolis and centrifugal accelerations (tracking/frame.py).
     near_wall_velocity: 'linear' (default): the plain barycentric interpolation everywhere, as OpenFOAM's cellPoint;
     'quadratic': in the tets with vertices on a wall, the wall-normal velocity falls as the square of the distance
     to the wall (continuity at a no-slip wall), the tangential velocity linearly, and a step covers at most
@@ -68,7 +72,7 @@ class Tracker:
                  profile=False, dispersion=None, turbulence=None, dispersion_time_scale=0.15,
                  dispersion_lifetime="fixed", seed=0, temperature=None, gas_conductivity=0.0257,
                  gas_heat_capacity=1005.0, thermophoresis=False, particle_conductivity=None, brownian=False,
-                 periodic=None, near_wall_velocity="linear"):
+                 periodic=None, near_wall_velocity="linear", rotating_frame=None):
         self.flow = flow
         patch_types = dict(patch_types or {})
         pairs_given = [PeriodicPair.parse(p) for p in (periodic or [])]
@@ -143,6 +147,15 @@ class Tracker:
         fp[K.FP_MU] = flow.viscosity if isinstance(flow.viscosity, float) else 1.0
         if gravity is not None:
             fp[K.FP_GX:K.FP_GZ + 1] = np.asarray(gravity, dtype=float).reshape(3)
+        self.frame = RotatingFrame.parse(rotating_frame, getattr(flow, "openfoam_case", None))
+        self.frame_notes = []
+        if self.frame is not None:  # the flow's velocities are relative to a rotating frame (tracking/frame.py)
+            if gravity is not None:
+                raise InputError("gravity and rotating_frame: gravity is not rotated with the frame; leave one out")
+            ip[K.IP_FRAME] = 1
+            fp[K.FP_OMX:K.FP_OMZ + 1] = self.frame.vector
+            fp[K.FP_OX:K.FP_OZ + 1] = self.frame.origin
+            self.frame_notes.append(self.frame.text())
         self.ip, self.fp = ip, fp
         # the gas tables the push interpolates: the flow's density and viscosity columns, and the mean free path's
         self.props = flow.props if flow.props.size else np.zeros((1, 1))

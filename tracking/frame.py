@@ -1,0 +1,113 @@
+"""A flow given in a rotating frame (a rotor passage solved relative to its blades: OpenFOAM's SRFSimpleFoam and its
+``Urel``, a turbomachinery code's relative velocity): the particles are tracked in that frame, where the walls stand
+still, with the frame's inertial forces.
+
+In a frame turning at the angular velocity Omega = omega e (e a unit axis, right-handed) about the line through o,
+a particle's relative velocity v at r = x - o changes, besides the fluid forces on the slip u - v (u the gas's
+relative velocity), by the Coriolis and centrifugal accelerations (e.g. Crowe, Schwarzkopf, Sommerfeld & Tsuji,
+Multiphase Flows with Droplets and Particles, 2nd ed. 2012, section 4.8)
+
+    a = -2 Omega x v - Omega x (Omega x r).
+
+The push adds them to the step's constant acceleration, as gravity (tracking/push.py), and corrects the step by
+half their change over it (Heun: second order in the frame's turn per step, which FRAME_TURN = 0.05 rad bounds).
+Measured against the closed forms of tests/tracking/test_rotating_frame.py over 3 rad: 9.5e-5 and 8.0e-5 of the
+radius at 0.05 rad a step, 2.7e-5 and 3.4e-6 at 0.01; taken at each step's start only, 1.4e-3 at 0.01.
+Impacts, fates and every velocity written are relative to the frame: the velocity a blade sees.  Gravity is not
+rotated with the frame, so the two do not go together (an error).  Sign convention: omega > 0 turns
+counter-clockwise seen from the axis's tip (looking down the axis towards o).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+from .foam_dict import entry, read_without_comments
+
+
+@dataclass(frozen=True)
+class RotatingFrame:
+    """omega [rad/s] about the unit ``axis`` through ``origin`` [m], right-handed."""
+
+    omega: float
+    axis: tuple = (0.0, 0.0, 1.0)
+    origin: tuple = (0.0, 0.0, 0.0)
+    source: str = "scene"
+
+    @property
+    def vector(self) -> np.ndarray:
+        return self.omega * np.asarray(self.axis, float)
+
+    def text(self) -> str:
+        return (f"rotating frame: {self.omega:.6g} rad/s ({self.omega * 30.0 / math.pi:.6g} rpm) about the axis "
+                f"({', '.join(f'{x:.6g}' for x in self.axis)}) through ({', '.join(f'{x:.6g}' for x in self.origin)}) m"
+                f" (from {self.source})")
+
+    @classmethod
+    def parse(cls, item, case=None, where="rotating_frame"):
+        """A frame from a RotatingFrame, ``{"omega": rad/s, "axis": [...], "origin": [...]}`` (``rpm`` instead of
+        omega), or ``"case"``: the OpenFOAM case's constant/SRFProperties (``case`` its folder)."""
+        if isinstance(item, RotatingFrame) or item is None:
+            return item
+        if item == "case":
+            if case is None:
+                raise InputError(f"{where} = 'case': the flow is not read from an OpenFOAM case folder (or an export "
+                                 f"lying in one); give omega, axis and origin")
+            return read_srf_properties(case, where)
+        if not isinstance(item, dict):
+            raise InputError(f"{where}: a table {{omega = rad/s, axis = [x, y, z], origin = [x, y, z]}} or 'case', "
+                             f"got {item!r}")
+        unknown = set(item) - {"omega", "rpm", "axis", "origin"}
+        if unknown:
+            raise InputError(f"{where}: unknown keys {sorted(unknown)}; use omega (rad/s) or rpm, axis, origin")
+        if ("omega" in item) == ("rpm" in item):
+            raise InputError(f"{where}: give omega (rad/s) or rpm, one of them")
+        speed = item.get("omega", item.get("rpm"))
+        if isinstance(speed, bool) or not isinstance(speed, int | float) or not math.isfinite(speed) or speed == 0:
+            raise InputError(f"{where} {'omega' if 'omega' in item else 'rpm'}: a finite number, not 0, got {speed!r}")
+        omega = float(speed) if "omega" in item else float(speed) * math.pi / 30.0
+        axis = _vector(item.get("axis", (0.0, 0.0, 1.0)), f"{where} axis")
+        if np.linalg.norm(axis) == 0:
+            raise InputError(f"{where} axis: must not be zero")
+        origin = _vector(item.get("origin", (0.0, 0.0, 0.0)), f"{where} origin")
+        return cls(omega, tuple(axis / np.linalg.norm(axis)), tuple(origin))
+
+
+def _vector(v, what) -> np.ndarray:
+    try:
+        arr = np.asarray(v, dtype=float).reshape(3)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or not np.all(np.isfinite(arr)):
+        raise InputError(f"{what}: three finite numbers, got {v!r}")
+    return arr
+
+
+def read_srf_properties(case, where="rotating_frame") -> RotatingFrame:
+    """The frame of an OpenFOAM SRF case: constant/SRFProperties, ``SRFModel rpm`` with ``rpmCoeffs { rpm N; }``,
+    ``origin`` and ``axis`` (the only SRF model OpenFOAM v1912 has)."""
+    path = os.path.join(os.fspath(case), "constant", "SRFProperties")
+    if not os.path.isfile(path):
+        raise InputError(f"{where} = 'case': {path} not found (an SRFSimpleFoam case has it); give omega, axis and "
+                         f"origin")
+    text = read_without_comments(path)
+    model = entry(text, "SRFModel")
+    rpm = re.search(r"\brpm\s+([-+0-9.eE]+)\s*;", text)
+    if model != "rpm" or rpm is None:
+        raise InputError(f"{where}: {path}: SRFModel {model!r} with no rpm read here (only SRFModel rpm); give omega")
+
+    def vec(key):
+        m = re.search(rf"\b{key}\s*\(\s*([^()]*?)\s*\)\s*;", text)
+        if m is None:
+            raise InputError(f"{where}: {path} has no {key}")
+        return _vector(m.group(1).split(), f"{where}: {path} {key}")
+
+    axis = vec("axis")
+    return RotatingFrame(float(rpm.group(1)) * math.pi / 30.0, tuple(axis / np.linalg.norm(axis)),
+                         tuple(vec("origin")), source=path)
