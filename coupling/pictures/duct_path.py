@@ -18,6 +18,8 @@ A duct that branches or merges (OpenFOAM's TJunction tutorial: one inlet, two ou
 or outlet rim and no single distance along it: the level sets there are a ring in each branch, their centroid
 lies between the branches, off the duct, and the branches' faces would be placed short of where they are (up to
 200 mm there: its 410 mm path measured as 211 mm); such walls (and two ducts side by side) get no duct profile.
+An annular duct's hub and casing are two parts of the wall with a rim each at the one inlet and the one outlet:
+phi runs along both, and the stations' centroids lie on the annulus' centreline (``_one_annulus``).
 """
 
 from __future__ import annotations
@@ -66,10 +68,10 @@ def duct_path_distance(dep, boundary) -> tuple[np.ndarray, float] | None:
     sizes = np.diff(offsets)
     W = _edge_graph(points, offsets, conn)
     n = len(points)
-    if max(_rim_count(W, inlet), _rim_count(W, outlet)) > 1:
+    _, part = connected_components(W, directed=False)
+    if max(_rim_count(W, inlet), _rim_count(W, outlet)) > 1 and not _one_annulus(W, part, inlet, outlet, boundary):
         return None  # branching or merging, or several ducts: no one distance along them (see the module)
     # parts of the wall with no inlet or no outlet vertex have no phi (their system would be singular)
-    _, part = connected_components(W, directed=False)
     good = np.isin(part, np.intersect1d(part[inlet], part[outlet]))
     fixed = np.zeros(n, bool)
     fixed[inlet] = fixed[outlet] = True
@@ -98,7 +100,8 @@ def duct_path_distance(dep, boundary) -> tuple[np.ndarray, float] | None:
     centroid = np.stack([np.bincount(band, weights=across * centres[known, q], minlength=stations)
                          for q in range(3)], axis=1)
     used = weight > 0
-    path = np.vstack([points[inlet].mean(axis=0), centroid[used] / weight[used, None], points[outlet].mean(axis=0)])
+    path = np.vstack([_rim_centroid(points, W, inlet), centroid[used] / weight[used, None],
+                      _rim_centroid(points, W, outlet)])
     for _ in range(SMOOTHING_PASSES):  # the centroids scatter by a face or so across the duct; each zigzag adds length
         path[1:-1] = 0.25 * path[:-2] + 0.5 * path[1:-1] + 0.25 * path[2:]
     at = np.r_[0.0, (np.flatnonzero(used) + 0.5) / stations, 1.0]
@@ -109,6 +112,46 @@ def duct_path_distance(dep, boundary) -> tuple[np.ndarray, float] | None:
         f = rows[start: start + BLOCK]
         distance[f] = _nearest_on_path(centres[f], face_phi[f], path, at, s)
     return distance, float(s[-1])
+
+
+def _rim_centroid(points, W, rim) -> np.ndarray:
+    """The centroid of a rim by length, as the stations' centroids are weighted by the perimeter their faces cover:
+    each rim vertex weighted by half the rim edges at it.  The vertices' plain mean put a 90-degree annular
+    sector's path ends at the mean radius of the hub's and the casing's arcs, each with as many vertices, and the
+    path's bend there moved the faces near the ends by up to 0.03 of the duct's length."""
+    E = W[rim][:, rim].tocoo()
+    length = np.bincount(E.row, weights=1.0 / E.data, minlength=len(rim))  # each edge at both its ends
+    if not (length > 0).any():
+        return points[rim].mean(axis=0)
+    return (points[rim] * length[:, None]).sum(axis=0) / length.sum()
+
+
+def _one_annulus(W, part, inlet, outlet, boundary) -> bool:
+    """The walls are the hub and the casing of one annular duct (or of a sector of one): each separate part of the
+    wall that meets the inlet and the outlet meets each along one rim, and the inlet and the outlet are one
+    surface each (an annulus between the rims).  Two ducts side by side have two inlets; a branching duct has
+    two rims in one part.  The level sets of phi then run around both walls at each station, and their centroid
+    is on the annulus' centreline (OpenFOAM's SRFSimpleFoam mixer: a 90-degree sector between a hub and a casing,
+    which drew no profile: "2 inlet rim(s) to 2 outlet rim(s)")."""
+    both = np.intersect1d(part[inlet], part[outlet])
+    for c in both:
+        if _rim_count(W, inlet[part[inlet] == c]) != 1 or _rim_count(W, outlet[part[outlet] == c]) != 1:
+            return False
+    return len(both) > 1 and _surface_count(boundary, INLET) == 1 and _surface_count(boundary, OUTLET) == 1
+
+
+def _surface_count(boundary, kind: int) -> int:
+    """The separate surfaces (connected through shared vertices) of the boundary's faces of patch type ``kind``."""
+    from scipy.sparse.csgraph import connected_components
+
+    offsets, conn = polygons(boundary)
+    faces = np.flatnonzero(np.asarray(boundary.cell_data["patch_type"]) == kind)
+    sizes = np.diff(offsets)[faces]
+    sub_offsets = np.r_[0, np.cumsum(sizes)]
+    sub_conn = np.concatenate([conn[offsets[f]: offsets[f + 1]] for f in faces]) if len(faces) else np.zeros(0, int)
+    used = np.unique(sub_conn)
+    W = _edge_graph(np.asarray(boundary.points, float), sub_offsets, sub_conn)
+    return int(connected_components(W[used][:, used], directed=False)[0]) if len(used) else 0
 
 
 def rim_counts(dep, boundary) -> tuple[int, int]:

@@ -165,3 +165,60 @@ directory = "{(tmp_path / 'run').as_posix()}"
     summary = json.loads((out / "summary.json").read_text())
     assert any(n.startswith("no deposition_profile.png: the walls run from 1 inlet rim(s) to 2 outlet rim(s)")
                for n in summary["notes"])
+
+
+def annular_duct(length=2.0, r_hub=0.5, r_casing=1.0, n_around=48, m=40, n_radial=4, sector_deg=360.0):
+    """The hub and casing of an annular duct along x (a full turn, or a sector with flat sides as walls of no
+    interest here), its annular inlet at x = 0 and outlet at x = length: (map of hub + casing, boundary)."""
+    closed = sector_deg >= 360.0
+    n_th = n_around if closed else n_around + 1  # a full turn: the last column is the first (no crack)
+    th = np.radians(np.arange(n_th) * sector_deg / n_around)
+    x = np.linspace(0.0, length, m + 1)
+
+    def quads(rows):
+        idx = np.arange(rows * n_th).reshape(rows, n_th)
+        nxt = np.roll(idx, -1, axis=1) if closed else idx[:, 1:]
+        idx = idx if closed else idx[:, :-1]
+        return np.stack([idx[:-1], idx[1:], nxt[1:], nxt[:-1]], axis=-1).reshape(-1, 4)
+
+    parts = []
+    for r in (r_hub, r_casing):
+        X, T = np.meshgrid(x, th, indexing="ij")
+        parts.append((np.column_stack([X.ravel(), r * np.cos(T.ravel()), r * np.sin(T.ravel())]), quads(m + 1)))
+    radii = np.linspace(r_hub, r_casing, n_radial + 1)
+    for x0 in (0.0, length):
+        R, T = np.meshgrid(radii, th, indexing="ij")
+        parts.append((np.column_stack([np.full(R.size, x0), (R * np.cos(T)).ravel(), (R * np.sin(T)).ravel()]),
+                      quads(n_radial + 1)))
+    boundary = surface(parts)
+    part = boundary.cell_data["part"]
+    boundary.cell_data["patch_type"] = np.where(part == 2, INLET, np.where(part == 3, OUTLET, WALL))
+    dep = boundary.extract_cells(np.flatnonzero(part < 2)).extract_surface(algorithm=None)
+    dep.cell_data["patch"] = np.asarray(dep.cell_data["part"])
+    return dep, boundary
+
+
+@pytest.mark.parametrize("sector_deg", [360.0, 90.0])
+def test_annular_duct_distance_is_the_axial_coordinate(sector_deg):
+    """A hub and a casing between one annular inlet and one outlet (the SRFSimpleFoam mixer tutorial's sector,
+    which drew no profile, "2 inlet rim(s) to 2 outlet rim(s)"): one duct, each face's distance its x, to
+    round-off on this regular mesh (phi = x / L is harmonic on both cylinders)."""
+    dep, boundary = annular_duct(sector_deg=sector_deg)
+    assert rim_counts(dep, boundary) == (2, 2)
+    distance, length = duct_path_distance(dep, boundary)
+    np.testing.assert_allclose(distance, face_geometry(dep)[0][:, 0], atol=1e-9)
+    assert length == pytest.approx(2.0, abs=1e-9)
+
+
+def test_two_ducts_side_by_side_are_not_an_annulus():
+    """Two straight ducts beside each other also have a wall part with one rim at each end apiece, but two
+    inlets and two outlets: no one distance along them."""
+    a, ba = straight_duct()
+    b, bb = straight_duct()
+    for s in (b, bb):
+        s.points[:, 1] += 1.0
+    dep = a.merge(b).extract_surface(algorithm=None)
+    dep.cell_data["patch"] = np.zeros(dep.n_cells, int)
+    boundary = ba.merge(bb).extract_surface(algorithm=None)
+    assert rim_counts(dep, boundary) == (2, 2)
+    assert duct_path_distance(dep, boundary) is None
