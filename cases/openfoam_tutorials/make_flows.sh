@@ -2,7 +2,7 @@
 # Compute OpenFOAM v1912 tutorial flows for bouncestick scenes (Debian: apt-get install -y openfoam).
 #
 #   cases/openfoam_tutorials/make_flows.sh [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|
-#                                           aerofoilNACA0012|TJunction|all]                    (default: all)
+#                                           aerofoilNACA0012|TJunction|SRFmixer|all]           (default: all)
 #   cases/openfoam_tutorials/make_flows.sh motorBike      # not in 'all': ~15 min
 #   cases/openfoam_tutorials/make_flows.sh mixerVessel2D  # not in 'all': its mesh needs m4 (apt-get install -y m4)
 #   cases/openfoam_tutorials/make_flows.sh angledDuct     # not in 'all': its mesh needs m4 too
@@ -36,6 +36,8 @@
 #               the rotor's cellZone; 3 072 hexahedra one cell thick in z) but serial, pimpleFoam with its rotor
 #               turned by the moving mesh (6.2832 rad/s) to endTime 5 -> 1 s, one turn (~40 s): a rotor and a
 #               stator meshed apart, joined by a cyclicAMI, frozen at its last time
+#   SRFmixer  : incompressible/SRFSimpleFoam/mixer as it is (blockMesh; 33 600 hexahedra: a 90-degree sector of an
+#               annulus with cyclic sides), SRFSimpleFoam in its frame turning at 1000 rpm, endTime 1000 -> 500 (~40 s)
 #   angledDuct: compressible/rhoSimpleFoam/angledDuctExplicitFixedCoeff as its Allrun (m4 of its blockMeshDict.m4,
 #               blockMesh; 22 000 hexahedra), rhoSimpleFoam: stops on residualControl after ~660 iterations (~35 s)
 #   TJunction : incompressible/pimpleFoam/RAS/TJunction as it is (blockMesh; 3 875 hexahedra), pimpleFoam to its
@@ -151,6 +153,7 @@ case "$what" in
     mixerVessel2D) run_case mixerVessel2D "" no m4 ;;
     angledDuct) run_case angledDuct "" no m4 "$ROOT/compressible/rhoSimpleFoam/angledDuctExplicitFixedCoeff" rhoSimpleFoam ;;
     TJunction)  run_case TJunction "" no blockMesh "$ROOT/incompressible/pimpleFoam/RAS/TJunction" pimpleFoam ;;
+    SRFmixer)   run_case SRFmixer 500 no blockMesh "$ROOT/incompressible/SRFSimpleFoam/mixer" SRFSimpleFoam ;;
     mixerVesselAMI2D) run_case mixerVesselAMI2D 1 no m4 "$ROOT/incompressible/pimpleFoam/laminar/mixerVesselAMI2D" \
                    pimpleFoam ;;
     aerofoilNACA0012) run_case aerofoilNACA0012 "" no extrudeMesh "$ROOT/compressible/rhoSimpleFoam/aerofoilNACA0012" \
@@ -164,8 +167,9 @@ case "$what" in
                 run_case cyclone "" no cyclone "$ROOT/lagrangian/MPPICFoam/cyclone"
                 run_case aerofoilNACA0012 "" no extrudeMesh "$ROOT/compressible/rhoSimpleFoam/aerofoilNACA0012" \
                     "rhoSimpleFoam -noFunctionObjects"
-                run_case TJunction "" no blockMesh "$ROOT/incompressible/pimpleFoam/RAS/TJunction" pimpleFoam ;;
-    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|aerofoilNACA0012|motorBike|mixerVessel2D|mixerVesselAMI2D|angledDuct|TJunction|all]" >&2
+                run_case TJunction "" no blockMesh "$ROOT/incompressible/pimpleFoam/RAS/TJunction" pimpleFoam
+                run_case SRFmixer 500 no blockMesh "$ROOT/incompressible/SRFSimpleFoam/mixer" SRFSimpleFoam ;;
+    *) echo "usage: $0 [pitzDaily|squareBend|airFoil2D|pipeCyclic|squareBendHot|cyclone|aerofoilNACA0012|motorBike|mixerVessel2D|mixerVesselAMI2D|angledDuct|TJunction|SRFmixer|all]" >&2
        exit 2 ;;
 esac
 echo "total wall time: $(dt "$start" "$(now)") s"
