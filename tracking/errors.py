@@ -22,3 +22,16 @@ class PatchError(FlowFieldError, KeyError):
 
 class InputError(TrackingError, ValueError):
     """Bad particle or tracker input (shape, sign, NaN)."""
+
+
+def three_numbers(value, what: str):
+    """``value`` as a (3,) float array, or an InputError naming ``what`` and the value (a point, an axis)."""
+    import numpy as np
+
+    try:
+        arr = np.asarray(value, dtype=float).reshape(3)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or not np.all(np.isfinite(arr)):
+        raise InputError(f"{what}: three finite numbers, got {value!r}")
+    return arr

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, three_numbers
 from .foam_dict import entry, read_without_comments
 
 
@@ -72,21 +72,11 @@ class RotatingFrame:
         if isinstance(speed, bool) or not isinstance(speed, int | float) or not math.isfinite(speed) or speed == 0:
             raise InputError(f"{where} {'omega' if 'omega' in item else 'rpm'}: a finite number, not 0, got {speed!r}")
         omega = float(speed) if "omega" in item else float(speed) * math.pi / 30.0
-        axis = _vector(item.get("axis", (0.0, 0.0, 1.0)), f"{where} axis")
+        axis = three_numbers(item.get("axis", (0.0, 0.0, 1.0)), f"{where} axis")
         if np.linalg.norm(axis) == 0:
             raise InputError(f"{where} axis: must not be zero")
-        origin = _vector(item.get("origin", (0.0, 0.0, 0.0)), f"{where} origin")
+        origin = three_numbers(item.get("origin", (0.0, 0.0, 0.0)), f"{where} origin")
         return cls(omega, tuple(axis / np.linalg.norm(axis)), tuple(origin))
-
-
-def _vector(v, what) -> np.ndarray:
-    try:
-        arr = np.asarray(v, dtype=float).reshape(3)
-    except (TypeError, ValueError):
-        arr = None
-    if arr is None or not np.all(np.isfinite(arr)):
-        raise InputError(f"{what}: three finite numbers, got {v!r}")
-    return arr
 
 
 def read_srf_properties(case, where="rotating_frame") -> RotatingFrame:
@@ -106,7 +96,7 @@ def read_srf_properties(case, where="rotating_frame") -> RotatingFrame:
         m = re.search(rf"\b{key}\s*\(\s*([^()]*?)\s*\)\s*;", text)
         if m is None:
             raise InputError(f"{where}: {path} has no {key}")
-        return _vector(m.group(1).split(), f"{where}: {path} {key}")
+        return three_numbers(m.group(1).split(), f"{where}: {path} {key}")
 
     axis = vec("axis")
     return RotatingFrame(float(rpm.group(1)) * math.pi / 30.0, tuple(axis / np.linalg.norm(axis)),

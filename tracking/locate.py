@@ -245,12 +245,7 @@ def locate_into(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
         return -1
     if bestv >= 0.0:
         return best
-    bary(F, best, x[0], x[1], x[2], lam)
-    tot = 0.0
-    for q in range(4):
-        lam[q] = max(lam[q], 0.0)
-        tot += lam[q]
-    _point_at(F, best, lam[1] / tot, lam[2] / tot, lam[3] / tot, x)
+    _clamp_into(x, F, best, lam)
     return best
 
 
@@ -356,6 +351,13 @@ def move_into(x, F, t):
         x[0] += c * g0
         x[1] += c * g1
         x[2] += c * g2
+    _clamp_into(x, F, t, lam)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _clamp_into(x, F, t, lam):
+    """Move x to the point of tet t's closure with its negative barycentric coordinates set to 0 and the others
+    scaled to sum 1 (lam: scratch)."""
     bary(F, t, x[0], x[1], x[2], lam)
     tot = 0.0
     for q in range(4):

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError, PatchError
+from .errors import InputError, PatchError, three_numbers
 from .foam_dict import read_without_comments
 
 
@@ -107,13 +107,7 @@ class PeriodicPair:
 
 
 def _vector(v, what):
-    try:
-        arr = np.asarray(v, dtype=float).reshape(3)
-    except (TypeError, ValueError):
-        arr = None
-    if arr is None or not np.all(np.isfinite(arr)):
-        raise InputError(f"{what}: three finite numbers, got {v!r}")
-    return tuple(float(x) for x in arr)
+    return tuple(float(x) for x in three_numbers(v, what))
 
 
 def read_openfoam_pairs(case) -> list[PeriodicPair]:
