@@ -131,8 +131,8 @@ def _one_annulus(W, part, inlet, outlet, boundary) -> bool:
     wall that meets the inlet and the outlet meets each along one rim, and the inlet and the outlet are one
     surface each (an annulus between the rims).  Two ducts side by side have two inlets; a branching duct has
     two rims in one part.  The level sets of phi then run around both walls at each station, and their centroid
-    is on the annulus' centreline (OpenFOAM's SRFSimpleFoam mixer: a 90-degree sector between a hub, with its blade, and a casing,
-    which drew no profile: "2 inlet rim(s) to 2 outlet rim(s)")."""
+    is on the annulus' centreline (OpenFOAM's SRFSimpleFoam mixer: a 90-degree sector between a hub, with its
+    blade, and a casing, which drew no profile: "2 inlet rim(s) to 2 outlet rim(s)")."""
     both = np.intersect1d(part[inlet], part[outlet])
     for c in both:
         if _rim_count(W, inlet[part[inlet] == c]) != 1 or _rim_count(W, outlet[part[outlet] == c]) != 1:
