@@ -233,7 +233,7 @@ def _tracker(scene, flow, types, models, seed, ph, nu) -> Tracker:
         thermophoresis=ph["thermophoresis"], brownian=ph["brownian"],
         particle_conductivity=scene.library.material(scene.particles["material"]).thermal_conductivity,
         periodic=scene.boundaries["periodic"], near_wall_velocity=ph["near_wall_velocity"],
-        rotating_frame=ph["rotating_frame"],
+        rotating_frame=ph["rotating_frame"], rotating_zones=ph["rotating_zones"],
     )
 
 

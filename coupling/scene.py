@@ -196,6 +196,9 @@ PHYSICS = {
     # the flow's velocities are relative to a frame turning at omega [rad/s] (or rpm) about axis through origin, or
     # 'case': an OpenFOAM SRF case's constant/SRFProperties; the particles are tracked in it (tracking/frame.py)
     "rotating_frame": Key((dict, str), None, _rotating_frame),
+    # 'case': the MRF zones of the OpenFOAM case folder the flow is read from (constant/MRFProperties and
+    # polyMesh/cellZones): each zone's particles tracked in its turning frame, the frozen-rotor model
+    "rotating_zones": Key(str, None, one_of("case")),
 }
 WALL_COMMON = {
     "model": Key(str, "dem", one_of(*WALL_MODELS)),

@@ -62,5 +62,6 @@ def moving_parts(case) -> list[str]:
             omega = (f"{entry(body, 'omega')} rad/s" if entry(body, "omega") else
                      f"{entry(body, 'rpm')} rpm" if entry(body, "rpm") else "a speed not read here")
             notes.append(f"{path}: cellZone {zone} turns at {omega} in the case (MRF); tracked in the "
-                         f"still frame with the case's absolute velocity, its walls taken as still")
+                         f"still frame with the case's absolute velocity, its walls taken as still, unless "
+                         f"[physics] rotating_zones = 'case' (the frozen-rotor model)")
     return notes

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError, three_numbers
-from .foam_dict import entry, read_without_comments
+from .foam_dict import block, entry, read_without_comments
 
 
 @dataclass(frozen=True)
@@ -101,3 +101,57 @@ def read_srf_properties(case, where="rotating_frame") -> RotatingFrame:
     axis = vec("axis")
     return RotatingFrame(float(rpm.group(1)) * math.pi / 30.0, tuple(axis / np.linalg.norm(axis)),
                          tuple(vec("origin")), source=path)
+
+
+def read_cell_zones(case) -> dict:
+    """{zone name: its cell ids} from an OpenFOAM case's constant/polyMesh/cellZones (ASCII; the ids index the
+    cells in polyMesh order, which VTK's OpenFOAM reader keeps for a mesh of no decomposed polyhedra)."""
+    path = os.path.join(os.fspath(case), "constant", "polyMesh", "cellZones")
+    if not os.path.isfile(path):
+        raise InputError(f"rotating_zones = 'case': {path} not found (the MRF zones' cells are listed there)")
+    text = read_without_comments(path)
+    if re.search(r"\bformat\s+binary\s*;", text):
+        raise InputError(f"rotating_zones: {path} is binary; write it as ascii (foamFormatConvert) to read its zones")
+    zones = {}
+    for m in re.finditer(r"(\w[\w.:-]*)\s*\{[^{}]*?\bcellLabels\s+List<label>\s*(\d+)\s*\(([^)]*)\)", text):
+        ids = np.array(m.group(3).split(), dtype=np.int64)
+        if len(ids) != int(m.group(2)):
+            raise InputError(f"rotating_zones: {path}: zone {m.group(1)!r} lists {len(ids)} cells, not {m.group(2)}")
+        zones[m.group(1)] = ids
+    for m in re.finditer(r"(\w[\w.:-]*)\s*\{[^{}]*?\bcellLabels\s+List<label>\s*(\d+)\s*\{\s*(\d+)\s*\}", text):
+        zones[m.group(1)] = np.full(int(m.group(2)), int(m.group(3)), dtype=np.int64)  # N{value}: all the same
+    return zones
+
+
+def read_mrf_zones(case) -> list:
+    """[(cellZone name, RotatingFrame)] of the active zones of an OpenFOAM case's constant/MRFProperties."""
+    path = os.path.join(os.fspath(case), "constant", "MRFProperties")
+    if not os.path.isfile(path):
+        raise InputError(f"rotating_zones = 'case': {path} not found (an MRF case has it)")
+    text = read_without_comments(path)
+    out = []
+    for m in re.finditer(r"(\w[\w.:-]*)\s*\{", text):
+        body = block(text, m.group(1)) or ""
+        zone = entry(body, "cellZone")
+        if zone is None or (entry(body, "active") or "yes") in ("no", "false", "off", "none"):
+            continue
+        speed = entry(body, "omega")
+        rpm = entry(body, "rpm")
+        try:
+            omega = float(speed) if speed is not None else float(rpm) * math.pi / 30.0
+        except (TypeError, ValueError):
+            raise InputError(f"rotating_zones: {path}: zone {zone!r} has no omega or rpm read here (got omega "
+                             f"{speed!r}, rpm {rpm!r})") from None
+
+        def vec(key, body=body, zone=zone):
+            v = re.search(rf"\b{key}\s*\(\s*([^()]*?)\s*\)\s*;", body)
+            if v is None:
+                raise InputError(f"rotating_zones: {path}: zone {zone!r} has no {key}")
+            return three_numbers(v.group(1).split(), f"rotating_zones: {path} {zone} {key}")
+
+        axis = vec("axis")
+        out.append((zone, RotatingFrame(omega, tuple(axis / np.linalg.norm(axis)), tuple(vec("origin")),
+                                        source=f"{path} ({zone})")))
+    if not out:
+        raise InputError(f"rotating_zones = 'case': {path} has no active zone")
+    return out

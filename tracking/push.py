@@ -84,7 +84,7 @@ PATCH_TYPES = {"wall": WALL, "inlet": INLET, "outlet": OUTLET, "symmetry": SYMME
 # integer parameters
 (IP_DRAG, IP_SLIP, IP_GRAV, IP_SAFF, IP_MAGNUS, IP_ROT, IP_SCHEME, IP_MAXSTEPS, IP_MAXBOUNCE, IP_INTERP,
  IP_RHOCOL, IP_MUCOL, IP_HASWALL, IP_DISP, IP_DLIFE, IP_SEED, IP_THERM, IP_THPH, IP_BROWN, IP_MFPCOL,
- IP_NEARWALL, IP_FRAME, N_IP) = range(23)
+ IP_NEARWALL, IP_FRAME, IP_ZONES, N_IP) = range(24)
 # float parameters
 (FP_COURANT, FP_TAULIM, FP_MAXDT, FP_TEND, FP_TOL, FP_MFP, FP_RHO, FP_MU, FP_GX, FP_GY, FP_GZ, FP_DTSCALE,
  FP_KG, FP_CPG, FP_KP, FP_OMX, FP_OMY, FP_OMZ, FP_OX, FP_OY, FP_OZ, N_FP) = range(22)
@@ -97,7 +97,7 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
              F, tets, nbr, tetL, tet_cell, U, props, near_wall, wall_nrm,
              btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
              lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
-             temp, cpp, ttab, ptab, pmask):
+             temp, cpp, ttab, ptab, pmask, tzone, ztab):
     # the particles' small vectors: views of two allocations per chunk (one each per particle was ~7 % of the push
     # in malloc/free)
     wk = np.empty(84)
@@ -149,6 +149,12 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
         grav, haswall = ip[IP_GRAV] > 0, ip[IP_HASWALL] > 0
         frame = ip[IP_FRAME] > 0  # the flow is given in a frame turning at Omega about the line through o
         W0, W1, W2, o0_, o1_, o2_ = fp[FP_OMX], fp[FP_OMY], fp[FP_OMZ], fp[FP_OX], fp[FP_OY], fp[FP_OZ]
+        zones = ip[IP_ZONES] > 0  # MRF zones: the particle's velocity is relative to the frame of its tet's zone
+        cz = 0
+        if zones:
+            cz = tzone[tet[p]]
+            frame = cz > 0
+            W0, W1, W2, o0_, o1_, o2_ = ztab[cz, 0], ztab[cz, 1], ztab[cz, 2], ztab[cz, 3], ztab[cz, 4], ztab[cz, 5]
         wturn = math.sqrt(W0 * W0 + W1 * W1 + W2 * W2)
         nearwall = ip[IP_NEARWALL] > 0 and interp == 0  # the wall-normal velocity ~ d^2 in the wall tets
         maxsteps, maxbounce = ip[IP_MAXSTEPS], ip[IP_MAXBOUNCE]
@@ -307,6 +313,21 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                     e0, e1, e2 = cw[9] * du0, cw[10] * du1, cw[11] * du2
                     for q in range(3):
                         u[q] += e0 * cw[q] + e1 * cw[3 + q] + e2 * cw[6 + q]
+            if zones and frame:  # an MRF zone: the gas's velocity is absolute, the particle's relative to the zone
+                q0, q1, q2 = x[0] - o0_, x[1] - o1_, x[2] - o2_
+                u[0] -= W1 * q2 - W2 * q1
+                u[1] -= W2 * q0 - W0 * q2
+                u[2] -= W0 * q1 - W1 * q0
+                if need_grad:  # grad(Omega x r) is the cross-product matrix of Omega; the vorticity loses 2 Omega
+                    G[0, 1] += W2
+                    G[0, 2] -= W1
+                    G[1, 0] -= W2
+                    G[1, 2] += W0
+                    G[2, 0] += W1
+                    G[2, 1] -= W0
+                    wf[0] -= 2.0 * W0
+                    wf[1] -= 2.0 * W1
+                    wf[2] -= 2.0 * W2
             # ---------------- forces
             if profile:
                 c1 = _cycles()
@@ -496,6 +517,7 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
             nslide = 0  # slides in this step; fn: the wall normal of the first
             fn0 = fn1 = fn2 = 0.0
             nleg = 0
+            kz = -1  # the tet across a face into another MRF zone (bt == -3)
             have_lam = interp == 0
             while True:
                 nleg += 1
@@ -556,6 +578,10 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                         nb = np.int64(nbr[k2, fexit])
                         if nb < 0:
                             bt = -1 - nb
+                            break
+                        if zones and tzone[nb] != cz:  # into another MRF zone: the step ends on this face
+                            bt = -3
+                            kz = nb
                             break
                         k2 = nb
                         near = near or near_wall[k2]
@@ -618,6 +644,13 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                     ctri = tri
                     event = 1
                     break
+                if bt == -3:  # the face into another zone's tet: the step ends there, the next one in its frame
+                    for q in range(3):
+                        xs[q] = xs[q] + s * Dl[q]
+                    f = s_tot + s * (1.0 - s_tot)
+                    k = kz
+                    event = 4
+                    break
                 if bt >= 0:
                     kind = btype[bt]
                     for q in range(3):
@@ -679,6 +712,11 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                             lost_why[p] = LOST_PERIODIC
                             break
                         inset(xs, F, k3, PERIODIC_INSET, lam)  # off the partner's face (locate.inset)
+                        if zones and tzone[k3] != cz:  # an interface into another MRF zone: the step ends here
+                            f = s_tot
+                            k = k3
+                            event = 4
+                            break
                         kl = k3
                         continue
                     if kind == SYMMETRY:
@@ -745,6 +783,16 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                                                                       du1, du2, cw, rkey, ecount)
                 t += dt
                 ns += 1
+                if zones and tzone[k] != cz:  # into another zone: the velocity (and spin) to its frame
+                    nz = tzone[k]
+                    for q in range(3):
+                        tmp3[q] = x[q]
+                    _change_frame(ztab, cz, nz, tmp3, v, om)  # (om is scratch when there is no spin)
+                    cz = nz
+                    frame = cz > 0
+                    W0, W1, W2 = ztab[cz, 0], ztab[cz, 1], ztab[cz, 2]
+                    o0_, o1_, o2_ = ztab[cz, 3], ztab[cz, 4], ztab[cz, 5]
+                    wturn = math.sqrt(W0 * W0 + W1 * W1 + W2 * W2)
                 if not slid:  # a step clear of the wall: the next contact calls the wall model again
                     nc = 0
                 if dtcap < np.inf:
@@ -770,6 +818,18 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                 Tp, tleft, du0, du1, du2, ecount = _scalar_states(tc, therm, Tp, Tg, tauT, disp, tleft, tl_crw, du0,
                                                                   du1, du2, cw, rkey, ecount)
             t += tc
+            if event == 4:  # on the face into zone tzone[k]: the velocity (and spin) to its frame, then go on
+                for q in range(3):
+                    x[q] = xs[q]
+                nz = tzone[k]
+                _change_frame(ztab, cz, nz, x, v, om)
+                cz = nz
+                frame = cz > 0
+                W0, W1, W2 = ztab[cz, 0], ztab[cz, 1], ztab[cz, 2]
+                o0_, o1_, o2_ = ztab[cz, 3], ztab[cz, 4], ztab[cz, 5]
+                wturn = math.sqrt(W0 * W0 + W1 * W1 + W2 * W2)
+                ns += 1
+                continue
             if event == 1 and nrec < MAX_RECEDING and v[0] * nrm[0] + v[1] * nrm[1] + v[2] * nrm[2] >= 0.0:
                 nrec += 1  # receding: not an impact (MAX_RECEDING)
                 dtcap = 0.5 * dt
@@ -855,6 +915,21 @@ def _wall_normal_quadratic(u, lam, k, tets, F, wn, U):
     return w, g0, g1, g2
 
 
+@numba.njit(cache=True, error_model="numpy")
+def _change_frame(ztab, a, b, x, v, spin):
+    """A velocity (and spin) relative to zone a's frame made relative to zone b's at the point x: the absolute
+    v + Omega_a x (x - o_a), less Omega_b x (x - o_b); spin + Omega_a - Omega_b (row 0 of ztab: the still frame)."""
+    for z, sign in ((a, 1.0), (b, -1.0)):
+        W0, W1, W2 = ztab[z, 0], ztab[z, 1], ztab[z, 2]
+        q0, q1, q2 = x[0] - ztab[z, 3], x[1] - ztab[z, 4], x[2] - ztab[z, 5]
+        v[0] += sign * (W1 * q2 - W2 * q1)
+        v[1] += sign * (W2 * q0 - W0 * q2)
+        v[2] += sign * (W0 * q1 - W1 * q0)
+        spin[0] += sign * W0
+        spin[1] += sign * W1
+        spin[2] += sign * W2
+
+
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def _frame_change(W0, W1, W2, q0, q1, q2, v0, v1, v2, D0, D1, D2, w0, w1, w2):
     """Half the change of the frame's acceleration -2 Omega x v - Omega x (Omega x r) from the step's start (r = q,
@@ -935,7 +1010,7 @@ def push(idx, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rho
          F, tets, nbr, tetL, tet_cell, U, props, near_wall, wall_nrm,
          btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
          lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
-         temp, cpp, ttab, ptab, pmask):
+         temp, cpp, ttab, ptab, pmask, tzone, ztab):
     # chunks of particles, not one call per particle: a call reference-counts its 48 arrays (atomic operations
     # on counters both threads share; ~10 % of the push when it was called per particle).  A fixed number of
     # chunks: numba.get_num_threads() here would make the kernel uncacheable (a dynamic global)
@@ -947,7 +1022,7 @@ def push(idx, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rho
                  F, tets, nbr, tetL, tet_cell, U, props, near_wall, wall_nrm,
                  btype, TRI, TN, tlo, thi, wg_origin, wg_inv_h, wg_dims, wg_start, wg_items,
                  lg_origin, lg_inv_h, lg_dims, lg_start, lg_items, ip, fp, prof, pid, dstate, dcount, turb,
-                 temp, cpp, ttab, ptab, pmask)
+                 temp, cpp, ttab, ptab, pmask, tzone, ztab)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")

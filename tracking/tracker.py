@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import time as _time
 
 import numpy as np
@@ -72,7 +73,7 @@ class Tracker:
                  profile=False, dispersion=None, turbulence=None, dispersion_time_scale=0.15,
                  dispersion_lifetime="fixed", seed=0, temperature=None, gas_conductivity=0.0257,
                  gas_heat_capacity=1005.0, thermophoresis=False, particle_conductivity=None, brownian=False,
-                 periodic=None, near_wall_velocity="linear", rotating_frame=None):
+                 periodic=None, near_wall_velocity="linear", rotating_frame=None, rotating_zones=None):
         self.flow = flow
         patch_types = dict(patch_types or {})
         pairs_given = [PeriodicPair.parse(p) for p in (periodic or [])]
@@ -156,6 +157,12 @@ class Tracker:
             fp[K.FP_OMX:K.FP_OMZ + 1] = self.frame.vector
             fp[K.FP_OX:K.FP_OZ + 1] = self.frame.origin
             self.frame_notes.append(self.frame.text())
+        self.tzone, self.ztab, self.zones = np.zeros(1, np.int64), np.zeros((1, 6)), []
+        if rotating_zones is not None:  # MRF zones (tracking/frame.py): each zone's particles in its own frame
+            if self.frame is not None or gravity is not None:
+                raise InputError("rotating_zones: not with rotating_frame or gravity (neither turns with a zone)")
+            self._zones(rotating_zones)
+            ip[K.IP_ZONES] = 1
         self.ip, self.fp = ip, fp
         # the gas tables the push interpolates: the flow's density and viscosity columns, and the mean free path's
         self.props = flow.props if flow.props.size else np.zeros((1, 1))
@@ -256,6 +263,61 @@ class Tracker:
                               None if w < 0 else (pt[w, :9].reshape(3, 3), pt[w, 9:12])))
             self.periodic_notes += make_seams_continuous(flow, seams, walls)
 
+    def _zones(self, given):
+        """tzone (each tet's zone, 0: still) and ztab (Omega and origin of each zone, row 0 the still frame) from
+        'case' (an OpenFOAM case's MRFProperties and cellZones) or [{'cells': cell ids, 'omega' | 'rpm', 'axis',
+        'origin'}, ...]."""
+        from .frame import read_cell_zones, read_mrf_zones
+
+        flow, tm = self.flow, self.flow.mesh
+        if isinstance(given, str):
+            case = getattr(flow, "openfoam_case", None)
+            if given != "case" or case is None:
+                raise InputError(f"rotating_zones = {given!r}: 'case' (the MRF zones of the OpenFOAM case the flow "
+                                 f"is read from) or a list of {{cells, omega, axis, origin}}")
+            if getattr(flow, "source", None) and not os.path.isdir(os.fspath(flow.source)) and \
+                    not os.fspath(flow.source).endswith(".foam"):
+                raise InputError("rotating_zones = 'case': read the flow from the case folder (an export's cells "
+                                 "need not be in the case's order)")
+            cells = read_cell_zones(case)
+            zones = []
+            for name, frame in read_mrf_zones(case):
+                if name not in cells:
+                    raise InputError(f"rotating_zones: cellZone {name!r} of MRFProperties is not in "
+                                     f"constant/polyMesh/cellZones (it has {sorted(cells)})")
+                zones.append((name, cells[name], frame))
+        else:
+            zones = []
+            for j, z in enumerate(given):
+                if not isinstance(z, dict) or "cells" not in z:
+                    raise InputError(f"rotating_zones[{j}]: a dict with 'cells' (cell ids) and omega or rpm, axis, "
+                                     f"origin; got {z!r}")
+                rest = {k: v for k, v in z.items() if k != "cells"}
+                zones.append((f"zone {j}", np.asarray(z["cells"], np.int64),
+                              RotatingFrame.parse(rest, where=f"rotating_zones[{j}]")))
+        n_cells = int(tm.tet_cell.max()) + 1 if len(tm.tet_cell) else 0
+        self.tzone = np.zeros(len(tm.tet_cell), np.int64)
+        self.ztab = np.zeros((len(zones) + 1, 6))
+        for j, (name, cells, frame) in enumerate(zones):
+            if len(cells) and (cells.min() < 0 or cells.max() >= n_cells):
+                raise InputError(f"rotating_zones: {name}'s cell ids run to {cells.max()}, the mesh has {n_cells}")
+            inside = np.zeros(n_cells, bool)
+            inside[cells] = True
+            self.tzone[inside[tm.tet_cell]] = j + 1
+            self.ztab[j + 1, :3], self.ztab[j + 1, 3:] = frame.vector, frame.origin
+            self.zones.append(frame)
+            self.frame_notes.append(f"MRF {name} ({len(cells)} cells), {frame.text()}: its particles tracked in it, "
+                                    f"their impacts relative to it")
+
+    def _zone_velocity(self, V, X, tet, sign):
+        """V (n, 3) changed in place between the still frame and the frame of each particle's zone (sign +1: to
+        still, -1: to the zone's)."""
+        if not self.zones:
+            return
+        z = self.tzone[np.maximum(tet, 0)] * (tet >= 0)
+        W, o = self.ztab[z, :3], self.ztab[z, 3:]
+        V += sign * np.cross(W, X - o)
+
     def _mean_free_path_table(self, law):
         """The mean free path at the flow's points (or cells) from its viscosity, density and temperature, as a
         column of the push's gas table (tracking.gas.KineticMeanFreePath)."""
@@ -321,6 +383,10 @@ class Tracker:
         spin = np.zeros((0, 3))
         if self.spin_on:
             spin = np.zeros((n, 3)) if spins is None else _array(spins, "spins", (n, 3))
+        if self.zones:  # inside, a zone's particles move relative to its frame (given and returned absolute)
+            self._zone_velocity(V, X, tet, -1.0)
+            if self.spin_on:
+                spin -= self.ztab[self.tzone[np.maximum(tet, 0)] * (tet >= 0), :3]
         t = np.zeros(n) if times is None else _array(np.broadcast_to(times, (n,)), "times", (n,))
         pid, dstate, dcount = np.zeros(0, np.int64), np.zeros((0, 4)), np.zeros(0, np.int64)
         if self.dispersion is not None or self.brownian:
@@ -372,7 +438,7 @@ class Tracker:
                    self.wall_point_normal,
                    self.btype, W.TRI, W.TN, W.tlo, W.thi, wg.origin, wg.inv_h, wg.dims, wg.start, wg.items,
                    lg.origin, lg.inv_h, lg.dims, lg.start, lg.items, self.ip, fp, prof, pid, dstate, dcount,
-                   self.turb, temp, cpp, self.ttab, self.ptab, self.pmask)
+                   self.turb, temp, cpp, self.ttab, self.ptab, self.pmask, self.tzone, self.ztab)
             st = status[idx]
             esc = idx[st == K.ESCAPED]
             if len(esc):
@@ -402,6 +468,10 @@ class Tracker:
         if self.profile:  # CPU cycles spent in each part of the fused push
             c = prof.sum(axis=0)
             stats["cycles"] = {"interpolation": int(c[0]), "integration": int(c[1]), "location": int(c[2])}
+        if self.zones:
+            self._zone_velocity(V, pos, tet, 1.0)
+            if self.spin_on:
+                spin += self.ztab[self.tzone[np.maximum(tet, 0)] * (tet >= 0), :3]
         res = TrackResult(fate, fate_patch, fate_face, pos, V, t, nstep, reasons, log, flow.patch_names,
                           spin if self.spin_on else None, stats)
         res.dispersion_state = None
