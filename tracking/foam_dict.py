@@ -50,7 +50,8 @@ def moving_parts(case) -> list[str]:
                             for k in ("motionSolver", "solidBodyMotionFunction", "cellZone", "omega")
                             if (v := entry(text, k)) is not None)
             notes.append(f"{path}: the mesh moves in the case ({kind}{', ' + how if how else ''}); it is read as "
-                         f"it stands at the time read and frozen, its walls taken as still")
+                         f"it stands at the time read and frozen, its walls taken as still, unless [physics] "
+                         f"rotating_zones = 'case' (a turned zone tracked in its frame: the frozen-rotor model)")
     path = os.path.join(case, "constant", "MRFProperties")
     if os.path.isfile(path):
         text = read_without_comments(path)

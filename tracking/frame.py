@@ -124,10 +124,16 @@ def read_cell_zones(case) -> dict:
 
 
 def read_mrf_zones(case) -> list:
-    """[(cellZone name, RotatingFrame)] of the active zones of an OpenFOAM case's constant/MRFProperties."""
+    """[(cellZone name, RotatingFrame)] of the active zones of an OpenFOAM case's constant/MRFProperties, or else
+    the zone its constant/dynamicMeshDict turns (solidBody rotatingMotion: a rotor's mesh turned in a transient
+    run; frozen at the time read, it is tracked as an MRF zone)."""
     path = os.path.join(os.fspath(case), "constant", "MRFProperties")
+    moving = os.path.join(os.fspath(case), "constant", "dynamicMeshDict")
+    if not os.path.isfile(path) and os.path.isfile(moving):
+        return [_turned_zone(moving)]
     if not os.path.isfile(path):
-        raise InputError(f"rotating_zones = 'case': {path} not found (an MRF case has it)")
+        raise InputError(f"rotating_zones = 'case': {path} not found (an MRF case has it; a rotor turned by the "
+                         f"mesh motion has constant/dynamicMeshDict)")
     text = read_without_comments(path)
     out = []
     for m in re.finditer(r"(\w[\w.:-]*)\s*\{", text):
@@ -155,3 +161,25 @@ def read_mrf_zones(case) -> list:
     if not out:
         raise InputError(f"rotating_zones = 'case': {path} has no active zone")
     return out
+
+
+def _turned_zone(path) -> tuple:
+    """(cellZone, RotatingFrame) of a dynamicMeshDict's solidBody rotatingMotion (v1912's flat layout or its
+    solidBodyCoeffs / rotatingMotionCoeffs sub-dictionaries)."""
+    text = read_without_comments(path)
+    if entry(text, "solidBodyMotionFunction") != "rotatingMotion" or entry(text, "cellZone") is None:
+        raise InputError(f"rotating_zones = 'case': {path} turns no cellZone by solidBody rotatingMotion")
+    zone = entry(text, "cellZone")
+    try:
+        omega = float(entry(text, "omega"))
+    except (TypeError, ValueError):
+        raise InputError(f"rotating_zones: {path}: omega {entry(text, 'omega')!r} is no number read here") from None
+
+    def vec(key):
+        v = re.search(rf"\b{key}\s*\(\s*([^()]*?)\s*\)\s*;", text)
+        if v is None:
+            raise InputError(f"rotating_zones: {path} has no {key}")
+        return three_numbers(v.group(1).split(), f"rotating_zones: {path} {key}")
+
+    axis = vec("axis")
+    return zone, RotatingFrame(omega, tuple(axis / np.linalg.norm(axis)), tuple(vec("origin")), source=path)

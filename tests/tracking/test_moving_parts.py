@@ -38,7 +38,9 @@ def test_a_moving_mesh_and_mrf_zones_are_named(tmp_path):
     assert len(notes) == 3
     assert notes[0].endswith("dynamicMeshDict: the mesh moves in the case (dynamicMotionSolverFvMesh, motionSolver "
                              "solidBody, solidBodyMotionFunction rotatingMotion, cellZone rotor, omega 6.2832 rad/s); "
-                             "it is read as it stands at the time read and frozen, its walls taken as still")
+                             "it is read as it stands at the time read and frozen, its walls taken as still, unless "
+                             "[physics] rotating_zones = 'case' (a turned zone tracked in its frame: the frozen-rotor "
+                             "model)")
     assert "cellZone rotor turns at 104.72 rad/s in the case (MRF)" in notes[1]
     assert "cellZone fan turns at 1500 rpm" in notes[2]  # and the zone switched off is not named
 
@@ -63,3 +65,13 @@ def test_the_run_notes_say_it(tmp_path):
     for source in (case, case / "VTK" / "openfoam_pipecyclic_241.vtm"):
         flow = FlowField.from_file(source, velocity="U", density=1.2, viscosity=1.8e-5, cache=False)
         assert sum("the mesh moves in the case" in n for n in flow.notes) == 1, flow.notes
+
+
+def test_the_turned_zone_of_a_moving_mesh(tmp_path):
+    """tracking.frame.read_mrf_zones of a case without MRFProperties: the zone its dynamicMeshDict turns."""
+    from tracking.frame import read_mrf_zones
+
+    (tmp_path / "constant").mkdir()
+    (tmp_path / "constant" / "dynamicMeshDict").write_text(DYNAMIC)
+    ((zone, frame),) = read_mrf_zones(tmp_path)
+    assert zone == "rotor" and frame.omega == 6.2832 and frame.axis == (0.0, 0.0, 1.0)
