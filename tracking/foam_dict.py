@@ -32,6 +32,12 @@ def entry(body: str, key: str) -> str | None:
     return m.group(1).strip() if m else None
 
 
+def vector_entry(body: str, key: str) -> list[str] | None:
+    """The parts of ``key (x y z);`` in a dictionary body (as text), or None."""
+    m = re.search(rf"\b{re.escape(key)}\s*\(\s*([^()]*?)\s*\)\s*;", body)
+    return m.group(1).split() if m else None
+
+
 def moving_parts(case) -> list[str]:
     """Notes on what moves in an OpenFOAM case whose flow is tracked frozen: a moving mesh
     (constant/dynamicMeshDict other than staticFvMesh: a rotor turned by solidBody rotatingMotion) and MRF zones

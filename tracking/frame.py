@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError, three_numbers
-from .foam_dict import block, entry, read_without_comments
+from .foam_dict import block, entry, read_without_comments, vector_entry
 
 
 @dataclass(frozen=True)
@@ -92,15 +92,20 @@ def read_srf_properties(case, where="rotating_frame") -> RotatingFrame:
     if model != "rpm" or rpm is None:
         raise InputError(f"{where}: {path}: SRFModel {model!r} with no rpm read here (only SRFModel rpm); give omega")
 
-    def vec(key):
-        m = re.search(rf"\b{key}\s*\(\s*([^()]*?)\s*\)\s*;", text)
-        if m is None:
-            raise InputError(f"{where}: {path} has no {key}")
-        return three_numbers(m.group(1).split(), f"{where}: {path} {key}")
+    return _frame_of(text, float(rpm.group(1)) * math.pi / 30.0, f"{where}: {path}", path)
 
-    axis = vec("axis")
-    return RotatingFrame(float(rpm.group(1)) * math.pi / 30.0, tuple(axis / np.linalg.norm(axis)),
-                         tuple(vec("origin")), source=path)
+
+def _frame_of(body: str, omega: float, where: str, source: str) -> RotatingFrame:
+    """The frame turning at ``omega`` about a dictionary body's ``axis`` through its ``origin`` (both required)."""
+    vec = []
+    for key in ("axis", "origin"):
+        parts = vector_entry(body, key)
+        if parts is None:
+            raise InputError(f"{where} has no {key}")
+        vec.append(three_numbers(parts, f"{where} {key}"))
+    if np.linalg.norm(vec[0]) == 0:
+        raise InputError(f"{where} axis: must not be zero")
+    return RotatingFrame(omega, tuple(vec[0] / np.linalg.norm(vec[0])), tuple(vec[1]), source=source)
 
 
 def read_cell_zones(case) -> dict:
@@ -149,23 +154,15 @@ def read_mrf_zones(case) -> list:
             raise InputError(f"rotating_zones: {path}: zone {zone!r} has no omega or rpm read here (got omega "
                              f"{speed!r}, rpm {rpm!r})") from None
 
-        def vec(key, body=body, zone=zone):
-            v = re.search(rf"\b{key}\s*\(\s*([^()]*?)\s*\)\s*;", body)
-            if v is None:
-                raise InputError(f"rotating_zones: {path}: zone {zone!r} has no {key}")
-            return three_numbers(v.group(1).split(), f"rotating_zones: {path} {zone} {key}")
-
-        axis = vec("axis")
-        out.append((zone, RotatingFrame(omega, tuple(axis / np.linalg.norm(axis)), tuple(vec("origin")),
-                                        source=f"{path} ({zone})")))
+        out.append((zone, _frame_of(body, omega, f"rotating_zones: {path}: zone {zone!r}", f"{path} ({zone})")))
     if not out:
         raise InputError(f"rotating_zones = 'case': {path} has no active zone")
     return out
 
 
 def _turned_zone(path) -> tuple:
-    """(cellZone, RotatingFrame) of a dynamicMeshDict's solidBody rotatingMotion (v1912's flat layout or its
-    solidBodyCoeffs / rotatingMotionCoeffs sub-dictionaries)."""
+    """(cellZone, RotatingFrame) of a dynamicMeshDict's solidBody rotatingMotion (its keys found wherever they
+    are: v1912's flat layout or its solidBodyCoeffs / rotatingMotionCoeffs sub-dictionaries)."""
     text = read_without_comments(path)
     if entry(text, "solidBodyMotionFunction") != "rotatingMotion" or entry(text, "cellZone") is None:
         raise InputError(f"rotating_zones = 'case': {path} turns no cellZone by solidBody rotatingMotion")
@@ -175,11 +172,4 @@ def _turned_zone(path) -> tuple:
     except (TypeError, ValueError):
         raise InputError(f"rotating_zones: {path}: omega {entry(text, 'omega')!r} is no number read here") from None
 
-    def vec(key):
-        v = re.search(rf"\b{key}\s*\(\s*([^()]*?)\s*\)\s*;", text)
-        if v is None:
-            raise InputError(f"rotating_zones: {path} has no {key}")
-        return three_numbers(v.group(1).split(), f"rotating_zones: {path} {key}")
-
-    axis = vec("axis")
-    return zone, RotatingFrame(omega, tuple(axis / np.linalg.norm(axis)), tuple(vec("origin")), source=path)
+    return zone, _frame_of(text, omega, f"rotating_zones: {path}", path)

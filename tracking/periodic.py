@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError, PatchError, three_numbers
-from .foam_dict import read_without_comments
+from .foam_dict import read_without_comments, vector_entry
 
 
 @dataclass(frozen=True)
@@ -137,8 +137,8 @@ def read_openfoam_pairs(case) -> list[PeriodicPair]:
         seen.update((name, other))
 
         def vec(key, body=body):
-            m = re.search(rf"\b{key}\s*\(\s*([^()]*?)\s*\)\s*;", body)
-            return tuple(float(x) for x in m.group(1).split()) if m else None
+            parts = vector_entry(body, key)
+            return tuple(float(x) for x in parts) if parts else None
 
         transform = re.search(r"\btransform\s+(\w+)\s*;", body)
         transform = transform.group(1) if transform else None

@@ -149,13 +149,13 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
         grav, haswall = ip[IP_GRAV] > 0, ip[IP_HASWALL] > 0
         frame = ip[IP_FRAME] > 0  # the flow is given in a frame turning at Omega about the line through o
         W0, W1, W2, o0_, o1_, o2_ = fp[FP_OMX], fp[FP_OMY], fp[FP_OMZ], fp[FP_OX], fp[FP_OY], fp[FP_OZ]
+        wturn = math.sqrt(W0 * W0 + W1 * W1 + W2 * W2)
         zones = ip[IP_ZONES] > 0  # MRF zones: the particle's velocity is relative to the frame of its tet's zone
         cz = 0
         if zones:
             cz = tzone[tet[p]]
             frame = cz > 0
-            W0, W1, W2, o0_, o1_, o2_ = ztab[cz, 0], ztab[cz, 1], ztab[cz, 2], ztab[cz, 3], ztab[cz, 4], ztab[cz, 5]
-        wturn = math.sqrt(W0 * W0 + W1 * W1 + W2 * W2)
+            W0, W1, W2, o0_, o1_, o2_, wturn = _zone_frame(ztab, cz)
         nearwall = ip[IP_NEARWALL] > 0 and interp == 0  # the wall-normal velocity ~ d^2 in the wall tets
         maxsteps, maxbounce = ip[IP_MAXSTEPS], ip[IP_MAXBOUNCE]
         rhocol, mucol = ip[IP_RHOCOL], ip[IP_MUCOL]
@@ -661,13 +661,8 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                         # t; tracking/periodic.py); R takes Q on, for the velocity and spin at the step's end
                         j = kind - PERIODIC
                         for q in range(3):
-                            tmp3[q] = xs[q]
-                            tmpn[q] = (1.0 - s) * Dl[q]
-                        for q in range(3):
-                            xs[q] = (ptab[j, 9 + q] + ptab[j, 3 * q] * tmp3[0] + ptab[j, 3 * q + 1] * tmp3[1]
-                                     + ptab[j, 3 * q + 2] * tmp3[2])
-                            Dl[q] = (ptab[j, 3 * q] * tmpn[0] + ptab[j, 3 * q + 1] * tmpn[1]
-                                     + ptab[j, 3 * q + 2] * tmpn[2])
+                            Dl[q] = (1.0 - s) * Dl[q]
+                        _map_by_row(ptab, j, xs, Dl, tmp3, tmpn)
                         if not refl:
                             _identity(R)
                             refl = True
@@ -694,13 +689,7 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                                     k3, v3, d3, wbest = kw, vw, dw, w
                             if k3 >= 0 and v3 >= -PERIODIC_REACH:
                                 if wbest >= 0:
-                                    _moved(ptab, wbest, xs, tmp3)
-                                    for q in range(3):
-                                        xs[q] = tmp3[q]
-                                        tmpn[q] = Dl[q]
-                                    for q in range(3):
-                                        Dl[q] = (ptab[wbest, 3 * q] * tmpn[0] + ptab[wbest, 3 * q + 1] * tmpn[1]
-                                                 + ptab[wbest, 3 * q + 2] * tmpn[2])
+                                    _map_by_row(ptab, wbest, xs, Dl, tmp3, tmpn)
                                     _turn(ptab, wbest, R)
                                     if disp == 1:
                                         du0, du1, du2 = _turned(ptab, wbest, du0, du1, du2)
@@ -783,16 +772,11 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
                                                                       du1, du2, cw, rkey, ecount)
                 t += dt
                 ns += 1
-                if zones and tzone[k] != cz:  # into another zone: the velocity (and spin) to its frame
-                    nz = tzone[k]
-                    for q in range(3):
-                        tmp3[q] = x[q]
-                    _change_frame(ztab, cz, nz, tmp3, v, om)  # (om is scratch when there is no spin)
-                    cz = nz
+                if zones and tzone[k] != cz:  # ended in another zone (a walk re-located from the grid): to its frame
+                    _change_frame(ztab, cz, tzone[k], x, v, om)  # (om is scratch when there is no spin)
+                    cz = tzone[k]
                     frame = cz > 0
-                    W0, W1, W2 = ztab[cz, 0], ztab[cz, 1], ztab[cz, 2]
-                    o0_, o1_, o2_ = ztab[cz, 3], ztab[cz, 4], ztab[cz, 5]
-                    wturn = math.sqrt(W0 * W0 + W1 * W1 + W2 * W2)
+                    W0, W1, W2, o0_, o1_, o2_, wturn = _zone_frame(ztab, cz)
                 if not slid:  # a step clear of the wall: the next contact calls the wall model again
                     nc = 0
                 if dtcap < np.inf:
@@ -821,13 +805,10 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
             if event == 4:  # on the face into zone tzone[k]: the velocity (and spin) to its frame, then go on
                 for q in range(3):
                     x[q] = xs[q]
-                nz = tzone[k]
-                _change_frame(ztab, cz, nz, x, v, om)
-                cz = nz
+                _change_frame(ztab, cz, tzone[k], x, v, om)
+                cz = tzone[k]
                 frame = cz > 0
-                W0, W1, W2 = ztab[cz, 0], ztab[cz, 1], ztab[cz, 2]
-                o0_, o1_, o2_ = ztab[cz, 3], ztab[cz, 4], ztab[cz, 5]
-                wturn = math.sqrt(W0 * W0 + W1 * W1 + W2 * W2)
+                W0, W1, W2, o0_, o1_, o2_, wturn = _zone_frame(ztab, cz)
                 ns += 1
                 continue
             if event == 1 and nrec < MAX_RECEDING and v[0] * nrm[0] + v[1] * nrm[1] + v[2] * nrm[2] >= 0.0:
@@ -948,6 +929,25 @@ def _moved(ptab, j, x, out):
     """out = Q x + t for row j of the periodic table."""
     for q in range(3):
         out[q] = ptab[j, 9 + q] + ptab[j, 3 * q] * x[0] + ptab[j, 3 * q + 1] * x[1] + ptab[j, 3 * q + 2] * x[2]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _map_by_row(ptab, j, x, D, tx, tD):
+    """x <- Q x + t and D <- Q D for row j of the periodic table (a crossing point and the rest of its step;
+    tx, tD: scratch)."""
+    for q in range(3):
+        tx[q] = x[q]
+        tD[q] = D[q]
+    _moved(ptab, j, tx, x)
+    for q in range(3):
+        D[q] = ptab[j, 3 * q] * tD[0] + ptab[j, 3 * q + 1] * tD[1] + ptab[j, 3 * q + 2] * tD[2]
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _zone_frame(ztab, z):
+    """(Omega, origin, |Omega|) of zone z of the MRF table (row 0: the still frame)."""
+    W0, W1, W2 = ztab[z, 0], ztab[z, 1], ztab[z, 2]
+    return W0, W1, W2, ztab[z, 3], ztab[z, 4], ztab[z, 5], math.sqrt(W0 * W0 + W1 * W1 + W2 * W2)
 
 
 @numba.njit(cache=True, error_model="numpy")
