@@ -6,16 +6,10 @@
 False
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
+from ._version import __version__
 from .errors import InputError
 from .materials import Material, Pair, load_library
 from .options import RESULT_KEYS
-
-try:
-    __version__ = version("bouncestick")
-except PackageNotFoundError:  # running from a source tree that was never installed
-    __version__ = "0+unknown"
 
 __all__ = ["__version__", "ImpactModel", "ImpactResult", "InputError", "Material", "Pair", "RESULT_KEYS",
            "load_library"]

@@ -64,12 +64,9 @@ def _digest_file(path, h):
 
 
 def _version():
-    try:
-        from importlib.metadata import version
+    from bouncestick._version import __version__
 
-        return version("bouncestick")
-    except Exception:  # not installed: the source hash below still keys the code
-        return "unknown"
+    return __version__
 
 
 _code_hash = None
