@@ -39,25 +39,48 @@ def of_env():
     return env
 
 
+#: Run by ``python -S`` between a benchmark and the process it times: spawns the command, waits for it, and writes
+#: "wall CPU maxrss_kB exit_code" to the file descriptor given. Why a launcher: Linux counts in a child's ru_maxrss
+#: the memory of the process it was spawned from (the copy that exec replaces), so every process started by a
+#: benchmark that holds 160 MB (numpy, pyvista, the cases it built) "peaked" at 160 MB or more, whatever it used.
+#: The launcher's own ~10 MB is the floor now, the same for both codes.
+_LAUNCHER = r"""
+import os, sys, time
+fd, cmd = int(sys.argv[1]), sys.argv[2:]
+t = time.perf_counter()
+pid = os.posix_spawnp(cmd[0], cmd, os.environ)
+_, status, ru = os.wait4(pid, 0)
+wall = time.perf_counter() - t
+os.write(fd, f"{wall} {ru.ru_utime + ru.ru_stime} {ru.ru_maxrss} {os.waitstatus_to_exitcode(status)}".encode())
+"""
+
+
 def timed_process(cmd, env, marks=()):
     """Run cmd; returns (wall seconds, peak RSS MB, {mark: seconds after start of the first line containing it},
-    stdout text); the CPU seconds (user + system, all threads) in timed_process.cpu."""
+    stdout text); the CPU seconds (user + system, all threads) in timed_process.cpu. The wall time and peak
+    memory are the process's own, taken by a small launcher (:data:`_LAUNCHER`)."""
+    r, w = os.pipe()
     t0 = time.perf_counter()
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, bufsize=1)
+    try:
+        p = subprocess.Popen([sys.executable, "-S", "-c", _LAUNCHER, str(w), *map(str, cmd)], stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True, env=env, bufsize=1, pass_fds=(w,))
+    finally:
+        os.close(w)
     seen, lines = {}, []
     for line in p.stdout:
         lines.append(line)
         for m in marks:
             if m not in seen and line.startswith(m):
                 seen[m] = time.perf_counter() - t0
-    _, status, usage = os.wait4(p.pid, 0)
-    wall = time.perf_counter() - t0
-    timed_process.cpu = usage.ru_utime + usage.ru_stime
-    p.returncode = os.waitstatus_to_exitcode(status)
+    p.wait()
+    with os.fdopen(r, "rb") as f:
+        report = f.read().decode().split()
     text = "".join(lines)
-    if p.returncode:
-        sys.exit(f"{cmd[0]} failed ({p.returncode}):\n{text[-4000:]}")
-    return wall, usage.ru_maxrss / 1024.0, seen, text
+    if p.returncode or len(report) != 4 or int(report[3]):
+        sys.exit(f"{cmd[0]} failed ({report[3] if len(report) == 4 else p.returncode}):\n{text[-4000:]}")
+    wall, cpu, rss_kb = float(report[0]), float(report[1]), float(report[2])
+    timed_process.cpu = cpu
+    return wall, rss_kb / 1024.0, seen, text
 
 
 def peer_arguments(doc: str, argv=None, count=200, seed=1, reader_help=None):
