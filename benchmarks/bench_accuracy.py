@@ -21,10 +21,12 @@ import argparse
 import math
 import time
 
-import numba
 import numpy as np
 
-from bouncestick import ImpactModel
+from bouncestick import (
+    ImpactModel,
+    jit,  # the run's kernels: numba's or the ahead-of-time module's
+)
 
 FDTS = (5e-2, 2e-2, 1e-2, 5e-3, 2e-3, 1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5)
 FDTS_REDUCED = (2e-2, 1e-2, 1e-3, 1e-4)
@@ -67,8 +69,8 @@ def cost(model, d, v, a, min_time=0.2, repeat=3, call_time=0.02):
     drifts by up to 1.5x within seconds, and the mean of 0.2 s moved the adaptive figures by 1.5x from run to
     run; the fastest of many short calls is each scheme's unloaded speed, alike for all."""
     model.impact_batch(d, v[:1], a[:1])
-    threads = numba.get_num_threads()
-    numba.set_num_threads(1)
+    threads = jit.get_num_threads()
+    jit.set_num_threads(1)
     try:
         t0 = time.perf_counter()
         model.impact_batch(d, v, a)
@@ -84,7 +86,7 @@ def cost(model, d, v, a, min_time=0.2, repeat=3, call_time=0.02):
             if t1 >= t_end:
                 break
     finally:
-        numba.set_num_threads(threads)
+        jit.set_num_threads(threads)
     return best
 
 

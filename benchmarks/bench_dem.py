@@ -18,10 +18,12 @@ import os
 import statistics
 import time
 
-import numba
 import numpy as np
 
-from bouncestick import ImpactModel
+from bouncestick import (
+    ImpactModel,
+    jit,  # the run's kernels: numba's or the ahead-of-time module's
+)
 from bouncestick.solver import N_OUT, resolve_batch
 
 CASE = dict(diameter=4.9e-6, speed=10.0, angle=90.0)
@@ -38,7 +40,7 @@ def time_single(model: ImpactModel, repeat: int) -> float:
 
 
 def time_batch(model: ImpactModel, n: int, threads: int, angle: float = CASE["angle"]) -> float:
-    numba.set_num_threads(threads)
+    jit.set_num_threads(threads)
     d = np.full(n, CASE["diameter"])
     v = np.full(n, CASE["speed"])
     a = np.full(n, angle)
@@ -51,7 +53,7 @@ def time_batch(model: ImpactModel, n: int, threads: int, angle: float = CASE["an
 def time_kernel(model: ImpactModel, n: int, angle: float) -> float:
     """Seconds of one call of the compiled batch kernel (bouncestick.solver.resolve_batch) on n impacts, one
     thread: the DEM's own cost, without impact_batch's fixed ~0.3 ms of Python checks per call."""
-    numba.set_num_threads(1)
+    jit.set_num_threads(1)
     d = np.full(n, 0.5 * CASE["diameter"])
     v = np.full(n, CASE["speed"])
     a = np.full(n, np.radians(angle))
@@ -75,7 +77,7 @@ def main() -> None:
     args = ap.parse_args()
     model = ImpactModel.from_names("NH4", "molybdenum")
     verlet = model.with_(integrator="verlet", fdt=1e-4)
-    cores = numba.config.NUMBA_NUM_THREADS
+    cores = jit.max_threads()
     ra, rv = model.impact(**CASE), verlet.impact(**CASE)
     print(f"NH4 4.90 um on molybdenum, 10 m/s, normal; machine: {os.cpu_count()} CPUs, numba threads = {cores}")
     print(f"  adaptive, tolerance {model.tolerance:g}: {ra.steps} steps, CoR_n = {ra.cor_n:.6f}")
@@ -97,7 +99,7 @@ def main() -> None:
     print(f"batch of {args.batch}, 1 thread:  {args.batch / tb1:,.0f} impacts/s ({tb1 / args.batch * 1e3:.3f} ms each)")
     print(f"batch of {args.batch}, {cores} threads: {args.batch / tbn:,.0f} impacts/s "
           f"(speed-up {tb1 / tbn:.2f} x over 1 thread)")
-    numba.set_num_threads(cores)
+    jit.set_num_threads(cores)
     print("cost of each family (time without it / time with all on, single impacts):")
     for fam in sorted(model.families):
         t = time_single(model.with_(families=model.families - {fam}), max(args.repeat // 4, 10))

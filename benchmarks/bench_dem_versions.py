@@ -25,8 +25,9 @@ import tempfile
 import time
 from pathlib import Path
 
-import numba
 import numpy as np
+
+from bouncestick import jit  # the run's kernels: numba's or the ahead-of-time module's
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -71,7 +72,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=10)
     args = ap.parse_args()
     particle, wall = args.pair.split("/")
-    numba.set_num_threads(1)
+    jit.set_num_threads(1)
     with tempfile.TemporaryDirectory(prefix="bench_dem_versions_") as tmp:
         extract_base(args.base, Path(tmp))
         sys.path.insert(0, tmp)

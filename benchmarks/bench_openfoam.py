@@ -135,12 +135,17 @@ def run_openfoam(case: Path):
             "stuck_total_log": int(total[-1]) if total else None}
 
 
-def run_ours(scene: Path, out: Path, cache_dir: Path):
-    env = dict(os.environ, BOUNCESTICK_CACHE_DIR=str(cache_dir))
+KERNELS = {"aot": "ahead-of-time module", "jit": "numba"}
+
+
+def run_ours(scene: Path, out: Path, cache_dir: Path, kernels: str = "aot"):
+    env = dict(os.environ, BOUNCESTICK_CACHE_DIR=str(cache_dir), BOUNCESTICK_KERNELS=kernels)
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
     cmd = [sys.executable, "-m", "bouncestick_cli", "run", str(scene), "--output", str(out), "--quiet"]
     wall, rss, _, _ = fl.timed_process(cmd, env)
     summary = json.loads((out / "summary.json").read_text())
+    if summary.get("kernels") != KERNELS[kernels]:
+        sys.exit(f"bouncestick ran {summary.get('kernels')!r} kernels, not the {KERNELS[kernels]!r} asked for")
     stuck = [row["stuck"] for row in summary["per_diameter"]]
     return {"wall": wall, "cpu": fl.timed_process.cpu, "rss": rss, "loop": summary["phase_times_s"]["tracking"],
             "stuck": stuck, "fates": summary["fates"]}
@@ -152,6 +157,9 @@ def main():
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--workdir", help="keep the cases here (default: a temporary folder, removed)")
     ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--kernels", choices=sorted(KERNELS), default="aot",
+                    help="ours on the ahead-of-time module `bouncestick compile` builds (default, as after the "
+                         "README's install command) or on numba's cached kernels")
     args = ap.parse_args()
     if shutil.which("icoUncoupledKinematicParcelFoam") is None:
         sys.exit("icoUncoupledKinematicParcelFoam not found (OpenFOAM v1912: apt-get install -y openfoam)")
@@ -160,9 +168,13 @@ def main():
     cache_dir = work / "bouncestick-cache"
     print(f"work folder {work}", flush=True)
     perm, U = build_mesh(work / "template")
-    from bouncestick_cli.compile import compile_bytecode
-
-    compile_bytecode()  # as the install step (`bouncestick compile`) does: the modules' bytecode exists
+    # as the README's install step: `bouncestick compile` (numba's cache, the ahead-of-time module in this cache
+    # folder, the modules' bytecode)
+    env = dict(os.environ, BOUNCESTICK_CACHE_DIR=str(cache_dir), BOUNCESTICK_KERNELS="jit")
+    argv = [sys.executable, "-m", "bouncestick_cli", "compile"]
+    argv += [] if args.kernels == "aot" else ["--no-ahead-of-time"]
+    if subprocess.run(argv, env=env, stdout=subprocess.DEVNULL).returncode:
+        sys.exit("bouncestick compile failed")
     rng = np.random.default_rng(args.seed)
     report = []
     for total in args.parcels:
@@ -174,10 +186,12 @@ def main():
         starts = work / f"starts_{total}.csv"  # the same points, as a user with thousands of them gives them
         starts.write_text("x,y,z\n" + "".join(f"{p[0]!r},{p[1]!r},{p[2]!r}\n" for p in pts.tolist()))
         scene.write_text(scene_text(starts, count, work / f"results_{total}"))
-        first = run_ours(scene, work / f"results_{total}", cache_dir)  # warm-up: fills the prepared-mesh cache
+        # warm-up: fills the prepared-mesh cache
+        first = run_ours(scene, work / f"results_{total}", cache_dir, args.kernels)
         runs = {"openfoam": [], "bouncestick": []}
         for r, who in fl.alternating(args.rounds):
-            res = run_openfoam(case) if who == "openfoam" else run_ours(scene, work / f"results_{total}", cache_dir)
+            res = run_openfoam(case) if who == "openfoam" else run_ours(scene, work / f"results_{total}", cache_dir,
+                                                                               args.kernels)
             runs[who].append(res)
             print(f"  {total:>6} parcels, round {r + 1}, {who:<11}: whole {res['wall']:6.2f} s (CPU "
                   f"{res['cpu']:6.2f} s), loop "

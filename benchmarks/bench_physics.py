@@ -38,13 +38,13 @@ import sys
 import time
 import warnings
 
-import numba
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 from bench_tracking import box_mesh, taylor_green  # noqa: E402
 
+from bouncestick import jit  # noqa: E402  (the run's kernels: numba's or the ahead-of-time module's)
 from tracking import FlowField, Restitution, Tracker  # noqa: E402
 from tracking.gas import KineticMeanFreePath  # noqa: E402
 
@@ -82,7 +82,7 @@ def main(argv=None):
     ap.add_argument("--particles", type=float, default=2e4)
     ap.add_argument("--time", type=float, default=2e-3, help="s of particle time per run (default 2 ms)")
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--threads", type=int, default=min(2, numba.config.NUMBA_NUM_THREADS))
+    ap.add_argument("--threads", type=int, default=min(2, jit.max_threads()))
     ap.add_argument("--configs", default=",".join(CONFIGS), help=f"comma list of {', '.join(CONFIGS)} "
                                                                 "('off' is always run: the ratios' base)")
     args = ap.parse_args(argv)
@@ -90,12 +90,12 @@ def main(argv=None):
     unknown = [c for c in names if c not in CONFIGS]
     if unknown:
         ap.error(f"unknown configuration {unknown[0]!r}; choose from {', '.join(CONFIGS)}")
-    numba.set_num_threads(args.threads)
+    jit.set_num_threads(args.threads)
     size = 0.1
     t0 = time.perf_counter()
     flow = build_flow(args.cells, size)
     print(f"mesh: {len(flow.mesh.tets)} tets, built in {time.perf_counter() - t0:.1f} s; threads "
-          f"{numba.get_num_threads()}; {int(args.particles)} particles, {args.time * 1e3:g} ms each")
+          f"{jit.get_num_threads()}; {int(args.particles)} particles, {args.time * 1e3:g} ms each")
     trackers = {}
     for name in names:
         t0 = time.perf_counter()

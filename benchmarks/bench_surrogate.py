@@ -22,10 +22,12 @@ import argparse
 import os
 import time
 
-import numba
 import numpy as np
 
-from bouncestick import ImpactModel
+from bouncestick import (
+    ImpactModel,
+    jit,  # the run's kernels: numba's or the ahead-of-time module's
+)
 from bouncestick.surrogate import DEFAULT_RESOLUTION, DEMSurrogate
 from bouncestick.surrogate_train import compare, random_impacts
 
@@ -68,10 +70,10 @@ def main() -> None:
 
     d, v, a, s, _ = sets[False]
     k = min(args.test, 300)
-    threads = numba.get_num_threads()
-    numba.set_num_threads(1)
+    threads = jit.get_num_threads()
+    jit.set_num_threads(1)
     dem_rate = rate(lambda: dem.impact_batch(d[:k], v[:k], a[:k]), k, repeat=1)
-    numba.set_num_threads(threads)
+    jit.set_num_threads(threads)
     nbig = 2 * 10**5
     big = random_impacts(nbig, {**RANGES, "spin_ratio": (0.0, 0.0)}, seed=5)[:3]
     big_spin = random_impacts(nbig, {**RANGES, "spin_ratio": (-1.0, 1.0)}, seed=5)[:4]  # for spinning tables

@@ -25,6 +25,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
+from bouncestick import jit  # noqa: E402  (the run's kernels: numba's or the ahead-of-time module's)
 from tracking import FlowField, Restitution, Tracker, meshgen  # noqa: E402
 from tracking.forces import drag_tau  # noqa: E402
 from tracking.locate import bary, walk  # noqa: E402
@@ -122,7 +123,7 @@ def k_walk(X, Dsp, tet, F, nbr, near, reps, out):
 
 
 def run_throughput(args):
-    numba.set_num_threads(args.threads)
+    jit.set_num_threads(args.threads)
     n = max(2, int(round((args.cells / (6 if args.cell_type == "tet" else 1)) ** (1 / 3))))
     size, U0 = 0.1, 10.0
     t0 = time.perf_counter()
@@ -132,7 +133,7 @@ def run_throughput(args):
     t_setup = time.perf_counter() - t0
     ntet, ncell = len(flow.mesh.tets), flow.n_cells
     print(f"mesh: {ncell} {args.cell_type} cells ({ntet} tets), built in {t_setup:.1f} s; "
-          f"threads {numba.get_num_threads()}")
+          f"threads {jit.get_num_threads()}")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         tr = Tracker(flow, patch_types={"unnamed": "wall"}, drag="schiller_naumann", gravity=(0, 0, -9.81),
@@ -153,8 +154,8 @@ def run_throughput(args):
     print(f"  {steps} particle-steps in {wall:.2f} s (push {push:.2f} s, wall models "
           f"{res.stats['wall_model_seconds']:.2f} s, {res.stats['batches']} batches)")
     print(f"  PARTICLE-STEPS/S: {steps / wall:.3e} overall, {steps / push:.3e} in the push")
-    print(f"  CPU time {cpu:.2f} s on {numba.get_num_threads()} threads -> {steps / cpu:.3e} steps per CPU-second "
-          f"(= {numba.get_num_threads() * steps / cpu:.3e} steps/s if the cores were free; load average "
+    print(f"  CPU time {cpu:.2f} s on {jit.get_num_threads()} threads -> {steps / cpu:.3e} steps per CPU-second "
+          f"(= {jit.get_num_threads() * steps / cpu:.3e} steps/s if the cores were free; load average "
           f"{load0:.2f} before, {os.getloadavg()[0]:.2f} after)")
 
     # ---- breakdown 1: cycle counters inside the fused push (a separate, profiled run of the same work)
@@ -209,7 +210,7 @@ def run_throughput(args):
 
 def run_accuracy(args):
     """Error at T vs particle-steps/s for each scheme in solid-body rotation (exact solution)."""
-    numba.set_num_threads(args.threads)
+    jit.set_num_threads(args.threads)
     m = meshgen.annulus((16, 96, 1), r_in=0.2, r_out=1.0, height=0.1, jitter=0.06)
     m.point_data["U"] = np.column_stack([-m.points[:, 1], m.points[:, 0], 0 * m.points[:, 0]])
     flow = FlowField.from_meshio(m)
@@ -255,7 +256,7 @@ def main(argv=None):
     ap.add_argument("--courant", type=float, default=0.3)
     ap.add_argument("--scheme", default="analytic2", choices=["analytic", "analytic2", "adaptive"])
     ap.add_argument("--cell-type", default="tet", choices=["tet", "hex"])
-    ap.add_argument("--threads", type=int, default=min(2, numba.config.NUMBA_NUM_THREADS))
+    ap.add_argument("--threads", type=int, default=min(2, jit.max_threads()))
     ap.add_argument("--accuracy", action="store_true", help="run the scheme accuracy-cost study instead")
     args = ap.parse_args(argv)
     if args.accuracy:

@@ -261,9 +261,12 @@ def main(argv: list[str] | None = None, parser: argparse.ArgumentParser | None =
 
 def _run(args) -> int:
     if args.command in ("impact", "sweep", "run", "compile"):  # cached kernels load without numba's target
-        from .jit_start import load_cached_kernels_without_target
+        from . import jit
 
-        load_cached_kernels_without_target()
+        if jit.MODE == "jit":  # (the ahead-of-time kernels need no numba at all)
+            from .jit_start import load_cached_kernels_without_target
+
+            load_cached_kernels_without_target()
     try:
         return args.func(args)
     except InputError as exc:

@@ -20,7 +20,8 @@ from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
-from numba import njit
+
+from bouncestick.jit import njit
 
 from . import warmup
 from .errors import InputError, require

@@ -13,7 +13,8 @@ Internally the normal velocity v_n is positive away from the wall, the overlap d
 import math
 
 import numpy as np
-from numba import njit, prange
+
+from bouncestick.jit import njit, prange
 
 from .integrators.adaptive import resolve_adaptive
 from .kernels import layout as L
@@ -308,7 +309,7 @@ def resolve(radius, speed, angle, spin0, pair, flags, hist, every, out):
     return resolve_adaptive(radius, speed, angle, spin0, pair, flags, hist, every, out)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, split=("radii", "speeds", "angles", "spins", "out"))
 def resolve_batch(radii, speeds, angles, spins, pair, flags, out):
     """Resolve many impacts in parallel over impacts (numba prange); ``out`` has shape (n, N_OUT)."""
     hist = np.zeros((0, L.N_HISTORY))
@@ -316,7 +317,7 @@ def resolve_batch(radii, speeds, angles, spins, pair, flags, out):
         resolve(radii[i], speeds[i], angles[i], spins[i], pair, flags, hist, 0, out[i])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, split=("radii", "speeds", "angles", "spins", "pairs", "out"))
 def resolve_batch_pairs(radii, speeds, angles, spins, pairs, flags, out):
     """:func:`resolve_batch` with one pair vector per impact (``pairs``: (n, N_PAIR)), for temperature tables."""
     hist = np.zeros((0, L.N_HISTORY))

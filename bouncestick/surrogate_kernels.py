@@ -21,7 +21,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from bouncestick.jit import njit
 
 #: the rebound tables of a node whose capture speed is at or above the trained top speed V_top span
 #: [V_c, HI_RATIO V_c]

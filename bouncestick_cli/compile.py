@@ -15,6 +15,14 @@ What a run compiles depends only on the physics it switches on (turbulent disper
 roughness and the surrogate have kernels of their own): give your own scene to compile those too. Compiling again
 is needed only after upgrading numba or editing a kernel; a run still compiles whatever is missing, and says so.
 
+Then the kernels that the run called from Python are built ahead of time into one extension module
+(:mod:`bouncestick.aot`, in the cache folder's ``kernels/``): a later run imports it instead of numba, 0.3-0.6 s
+less start-up. Their argument types are recorded by a second process that runs SCENE once more from numba's
+cache, once without and once with the prepared-mesh cache, and one DEM impact as ``bouncestick impact`` makes it
+(:func:`record_main`). That step needs a C compiler
+and Python's headers; without them it says so and runs use numba's cache. ``--no-ahead-of-time`` skips it and
+deletes modules built before.
+
 >>> p = make_parser()
 >>> p.parse_args(["compile"]).scene is None
 True
@@ -42,6 +50,8 @@ def add_command(sub) -> None:
     p = sub.add_parser("compile", help="compile the numba kernels once, before the first run (after installing)")
     p.add_argument("scene", nargs="?", help="scene whose kernels to compile (default: the shipped case, "
                                             "cases/cylinder_crossflow/scene.toml)")
+    p.add_argument("--no-ahead-of-time", dest="ahead_of_time", action="store_false",
+                   help="numba's cache only: build no ahead-of-time module (and delete those built before)")
     p.set_defaults(func=cmd_compile)
 
 
@@ -128,15 +138,97 @@ def compile_bytecode(folders=None) -> bool:
     return ok
 
 
+def record_main(out: Path, scene_path: Path) -> None:
+    """In numba's mode: run the scene's kernels (from numba's cache) and pickle their entry points to ``out``."""
+    import os
+    import pickle
+
+    from bouncestick import jit, warmup
+    from bouncestick.aot_build import entry_points
+    from coupling.run import run_scene
+    from coupling.scene import load_scene
+
+    if jit.MODE != "jit":
+        raise InputError("recording the kernels' entry points needs BOUNCESTICK_KERNELS=jit")
+    scene = load_scene(scene_path)
+    for cache in ("0", "1"):  # a flow prepared now (writable arrays) and one loaded from the cache (read-only)
+        os.environ["BOUNCESTICK_CACHE"] = cache
+        with tempfile.TemporaryDirectory(prefix="bouncestick_record_") as tmp:
+            run_scene(scene, output_dir=Path(tmp) / "out", count=2, pictures=False, progress=None, keep=False)
+    _prepare_a_small_flow()
+    warmup.compile_dem_kernels()
+    from bouncestick import ImpactModel  # `bouncestick impact`: one impact, with and without its history
+
+    model = ImpactModel.from_names("NH4", "molybdenum")
+    model.impact(4.9e-6, 10.0, 90.0)
+    model.impact(4.9e-6, 10.0, 30.0, history=True)
+    part = out.with_name(out.name + ".part")
+    with open(part, "wb") as f:
+        pickle.dump(entry_points(), f)
+    os.replace(part, out)
+
+
+def build_ahead_of_time(scene: Path, stream=sys.stderr) -> float:
+    """Record the scene's entry points in a second process and build the module; returns the seconds taken."""
+    import os
+    import pickle
+    import subprocess
+
+    from bouncestick.aot_build import build
+
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="bouncestick_record_") as tmp:
+        out = Path(tmp) / "entries.pkl"
+        env = dict(os.environ, BOUNCESTICK_KERNELS="jit")
+        r = subprocess.run([sys.executable, "-m", "bouncestick_cli.compile", "record", str(out), str(scene)],
+                           env=env, capture_output=True, text=True)
+        if r.returncode != 0 or not out.is_file():
+            raise RuntimeError("recording the kernels' calls failed: " + (r.stderr.strip().splitlines() or ["?"])[-1])
+        with open(out, "rb") as f:
+            entries = pickle.load(f)
+    build(entries, stream=stream)
+    return time.perf_counter() - t0
+
+
 def cmd_compile(args) -> int:
+    import os
+    import subprocess
+
+    from bouncestick import jit
+
     scene = Path(args.scene) if args.scene else DEFAULT_SCENE
     if not scene.is_file():
         raise InputError(f"compile: scene file not found: {scene}" + ("" if args.scene else
                          " (the shipped case is in a checkout of the project; give a scene: bouncestick "
                          "compile SCENE.toml)"))
+    if jit.MODE != "jit":  # this process loaded the module built before: compile in numba's mode
+        argv = [sys.executable, "-m", "bouncestick_cli", "compile", str(scene)]
+        argv += [] if args.ahead_of_time else ["--no-ahead-of-time"]
+        return subprocess.run(argv, env=dict(os.environ, BOUNCESTICK_KERNELS="jit")).returncode
     seconds = compile_for(scene)
     print(f"kernels ready in {seconds:.0f} s; a run now loads them from numba's cache")
+    if args.ahead_of_time:
+        sys.stderr.write("building them ahead of time (a run then starts without numba)…\n")
+        sys.stderr.flush()
+        try:
+            seconds = build_ahead_of_time(scene)
+        except Exception as exc:  # no C compiler, no Python headers, a kernel pycc cannot export
+            reason = (str(exc).strip().splitlines() or [""])[0]  # (pycc's missing-compiler text goes on about conda)
+            print(f"note: the ahead-of-time kernels were not built ({type(exc).__name__}: {reason}); runs load "
+                  "numba's cached kernels instead")
+        else:
+            print(f"ahead-of-time kernels built in {seconds:.0f} s: runs load them without importing numba")
+    else:
+        from bouncestick.aot_build import remove
+
+        remove()
     if not compile_bytecode():
         print("note: the Python bytecode of some modules could not be written (read-only folder?); runs compile "
               "them from source at start-up")
     return 0
+
+
+if __name__ == "__main__":  # python -m bouncestick_cli.compile record OUT SCENE (build_ahead_of_time's second process)
+    if len(sys.argv) != 4 or sys.argv[1] != "record":
+        sys.exit("usage: python -m bouncestick_cli.compile record OUT.pkl SCENE.toml")
+    record_main(Path(sys.argv[2]), Path(sys.argv[3]))

@@ -103,9 +103,9 @@ def _engine(spec):
         _ENGINE[key] = Engine(spec)
         _BUILDS[0] += 1
     if spec.threads:  # numba's thread count is per calling thread: set it in the thread that runs the task
-        import numba
+        from bouncestick import jit
 
-        numba.set_num_threads(max(1, min(int(spec.threads), numba.config.NUMBA_NUM_THREADS)))
+        jit.set_num_threads(spec.threads)
     return _ENGINE[key]
 
 

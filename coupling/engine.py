@@ -53,9 +53,9 @@ class Engine:
         from .scene import SceneError
 
         if spec.threads:
-            import numba
+            from bouncestick import jit
 
-            numba.set_num_threads(max(1, min(int(spec.threads), numba.config.NUMBA_NUM_THREADS)))
+            jit.set_num_threads(spec.threads)
         self.spec = spec
         scene = self.scene = spec.scene
         flow = self.flow = load_flow(scene)

@@ -2,7 +2,8 @@
 benchmarks/bench_startup.py) time the driver's steps and print a start-up breakdown.
 
 Timers are wrapped around the functions that do each step (the flow's read, preparation and cache, the tracker's
-set-up, numba's loading of cached kernels and any compiling, the push, the wall model, the outputs, the
+set-up, the load of the ahead-of-time kernel module or numba's loading of cached kernels and any compiling,
+the push, the wall model, the outputs, the
 pictures) for the duration of one run, like a profiler, and removed after it; a step that does not happen in a
 run (e.g. the read on a cache hit) is not listed. Imports are timed from the start of the process (Linux: the
 process start time in /proc) to the start of the command.
@@ -18,7 +19,8 @@ LABELS = {"hash_s": "flow: cache: hash the files", "load_s": "flow: cache: load 
 ORDER = ["imports (process start to command)", "scene: read and check", "flow (total)", "flow: read files",
          "flow: prepare: tet decomposition", "flow: prepare: patches", "flow: prepare: locator grid",
          "flow: read + prepare", "flow: cache: hash the files", "flow: cache: load the entry",
-         "flow: cache: store the entry", "tracker set-up", "numba: load cached kernels", "numba: compile",
+         "flow: cache: store the entry", "tracker set-up", "kernels: load the ahead-of-time module",
+         "numba: load cached kernels", "numba: compile",
          "injection", "tracking (total)", "tracking: push", "tracking: wall model", "outputs: deposition map",
          "outputs: write files", "pictures: plotting imports", "pictures: drawing", "run (total)",
          "process so far"]
@@ -71,10 +73,9 @@ class RunProfile:
         self._patch(owner, name, wrapper)
 
     def __enter__(self):
-        from numba.core import caching, event
-
         import tracking.flow as FL
         import tracking.push as K
+        from bouncestick import aot, jit
         from tracking import Tracker
 
         from . import run as R
@@ -111,7 +112,12 @@ class RunProfile:
         from .surface import SurfaceMesh
 
         self._timed(SurfaceMesh, "save", "outputs: write files")  # a run writes its .vtp files without VTK
-        self._timed(caching.Cache, "load_overload", "numba: load cached kernels")
+        if jit.MODE == "jit":
+            from numba.core import caching
+
+            self._timed(caching.Cache, "load_overload", "numba: load cached kernels")
+        else:  # numba is not imported (a call the module lacks would import it: "numba: compile" then says so)
+            self._timed(aot.Module, "extension", "kernels: load the ahead-of-time module")
         draw = R._pictures
         times = self.times
 
@@ -128,17 +134,23 @@ class RunProfile:
             times["pictures: drawing"] = time.perf_counter() - t
 
         self._patch(R, "_pictures", pictures if self.pictures else (lambda *a, **k: None))
-        self._recorder = event.install_recorder("numba:compile")
-        self._compile_log = self._recorder.__enter__()
+        self._recorder = self._compile_log = None
+        if jit.MODE == "jit":
+            from numba.core import event
+
+            self._recorder = event.install_recorder("numba:compile")
+            self._compile_log = self._recorder.__enter__()
         return self
 
     def __exit__(self, *exc):
-        self._recorder.__exit__(None, None, None)
+        if self._recorder is not None:
+            self._recorder.__exit__(None, None, None)
         for owner, name, original in reversed(self._undo):
             setattr(owner, name, original)
         self._undo.clear()
         compile_s, depth, start = 0.0, 0, 0.0
-        for ts, ev in self._compile_log.buffer:  # outermost compilations only (a kernel compiles its callees)
+        events = self._compile_log.buffer if self._compile_log is not None else ()
+        for ts, ev in events:  # outermost compilations only (a kernel compiles its callees)
             if ev.is_start:
                 if depth == 0:
                     start = ts
@@ -147,7 +159,8 @@ class RunProfile:
                 depth -= 1
                 if depth == 0:
                     compile_s += ts - start
-        self.times["numba: compile"] = compile_s
+        if self._compile_log is not None:
+            self.times["numba: compile"] = compile_s
         info = self.cache_info
         for k, label in LABELS.items():
             if k in info:

@@ -43,9 +43,9 @@ from __future__ import annotations
 import math
 import zlib
 
-import numba
 import numpy as np
 
+from bouncestick.jit import njit
 from tracking.dispersion.streams import inverse_normal_cdf, mix64, stream_key, uniform
 
 from .impact_plane import ImpactPlane
@@ -59,7 +59,7 @@ def salt_of(name: str) -> int:
     return zlib.crc32(f"roughness:{name}".encode()) * 0x9E3779B97F4A7C15 % 2**63
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def sample_roughness_angles(seed, salt, pid, counter, alpha, sigma, out):
     """(S1, S2): out[i] = gamma (rad) of impact i: particle pid[i], its impact index counter[i], impingement
     angle alpha[i] (rad, > 0), roughness angle standard deviation sigma (rad, > 0)."""

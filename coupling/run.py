@@ -542,8 +542,11 @@ def _summary(scene, merger, models, wall_time, n, dep, class_mass, notes, n_chun
             keys = ["diameter", "speed", "angle"] + ["spin_ratio"] * ("spin_ratio" in plugin.axes)
             keys += [k for k in plugin.ranges if "temperature" in k]  # tables' temperature axes, K
             surrogate_ranges[patch] = {k + units.get(k, "_K"): list(plugin.ranges[k]) for k in keys}
+    from bouncestick import jit
+
     out = {
         "completed": True, "bouncestick_version": __version__,
+        "kernels": {"aot": "ahead-of-time module", "jit": "numba"}[jit.MODE],
         "scene": str(scene.path), "injected": int(n),
         "fates": {k: int(fates[FATES.index(k)]) for k in ("stuck", "escaped", "active", "lost")},
         "per_patch": per_patch, "per_diameter": per_d, "wall_time_s": round(wall_time, 3),

@@ -6,6 +6,11 @@ import tempfile
 
 import pytest
 
+# numba's kernels in this process and its subprocesses, not an ahead-of-time module a `bouncestick compile` left in
+# the user's cache (read at the first import of bouncestick.jit, during collection: before any fixture).
+# tests/test_aot.py runs that module in subprocesses of its own.
+os.environ.setdefault("BOUNCESTICK_KERNELS", "jit")
+
 
 @pytest.fixture(scope="session", autouse=True)
 def private_mesh_cache():

@@ -40,11 +40,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
-from llvmlite import ir
-from numba import types
-from numba.core.extending import intrinsic
+
+from bouncestick.jit import intrinsic, njit
 
 from .dispersion.streams import mix64
 
@@ -55,6 +53,9 @@ BROWNIAN_DOMAIN = np.uint64(0x42524F574E49414E)  # "BROWNIAN": keeps these keys 
 @intrinsic
 def _float_bits(typingctx, x):
     """The IEEE-754 bit pattern of a float64, as uint64."""
+    # numba's modules here, not at import: a process that runs the ahead-of-time kernels never imports numba
+    from llvmlite import ir
+    from numba import types
     if not (isinstance(x, types.Float) and x.bitwidth == 64):
         return None
     sig = types.uint64(types.float64)
@@ -65,13 +66,13 @@ def _float_bits(typingctx, x):
     return sig, codegen
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def step_key(key, t):
     """The stream key of a particle's step that starts at time t (key: stream_key(seed, pid))."""
     return mix64(key ^ _float_bits(t) ^ BROWNIAN_DOMAIN)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def spectral_intensity(d, rho_p, rho, mu, T, cc):
     """Li & Ahmadi (1992): S0 = 216 nu k_B T / (pi^2 rho d^5 (rho_p/rho)^2 Cc) [m^2/s^3]."""
     nu = mu / rho
@@ -79,13 +80,13 @@ def spectral_intensity(d, rho_p, rho, mu, T, cc):
     return 216.0 * nu * K_B * T / (math.pi**2 * rho * d**5 * s * s * cc)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def thermal_variance(d, rho_p, T):
     """sigma^2 = k_B T / m, m = rho_p pi d^3 / 6: the velocity variance per component at equilibrium."""
     return K_B * T / (rho_p * math.pi / 6.0 * d * d * d)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def ou_coefficients(h, tau, s2):
     """(a_v, c_xv, a_x) of the exact Ornstein-Uhlenbeck increment over h: v' = a_v z1, x' = c_xv v' + a_x z2
     (z1, z2 independent standard normals), for relaxation time tau and equilibrium variance s2."""
@@ -100,7 +101,7 @@ def ou_coefficients(h, tau, s2):
     return a_v, tau * th, tau * math.sqrt(2.0 * s2 * r)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def step_limit(s2, tau, length):
     """The longest step whose rms random displacement (3-D) is at most `length`: 3 Var x'(h) <= length^2.
     Var x' <= min(2 s2 h^3 / (3 tau), 2 s2 tau h), so either bound suffices; the larger is returned."""

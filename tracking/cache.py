@@ -48,10 +48,9 @@ def enabled(flag=None) -> bool:
 
 
 def cache_dir() -> Path:
-    if os.environ.get("BOUNCESTICK_CACHE_DIR"):
-        return Path(os.environ["BOUNCESTICK_CACHE_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "bouncestick"
+    from bouncestick.aot import cache_root  # one cache folder: prepared meshes here, the kernel module beside
+
+    return cache_root()
 
 
 def _digest_file(path, h):

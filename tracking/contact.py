@@ -21,19 +21,20 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-import numba
 import numpy as np
+
+from bouncestick.jit import njit, prange
 
 from . import cache as _cache
 from .locate import Grid
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _dot(a0, a1, a2, b0, b1, b2):
     return a0 * b0 + a1 * b1 + a2 * b2
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _first_approach_root(qa, qb, qc):
     """Smallest s >= 0 with qa s^2 + 2 qb s + qc = 0 while approaching, or inf. qc <= 0: already in contact,
     which counts (s = 0) only if the distance is decreasing (qb < 0)."""
@@ -48,7 +49,7 @@ def _first_approach_root(qa, qb, qc):
     return np.inf
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _edge_contact(p0, p1, p2, D0, D1, D2, DD, r2, smax, best, A0, A1, A2, B0, B1, B2):
     """Sphere against the capsule side of edge AB: (s, contact normal) when it comes before ``best``, else
     (best, 0, 0, 0)."""
@@ -73,7 +74,7 @@ def _edge_contact(p0, p1, p2, D0, D1, D2, DD, r2, smax, best, A0, A1, A2, B0, B1
     return best, 0.0, 0.0, 0.0
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _vertex_contact(p0, p1, p2, D0, D1, D2, DD, r2, smax, best, A0, A1, A2):
     """Sphere against vertex A: (s, contact normal) when it comes before ``best``, else (best, 0, 0, 0)."""
     m0, m1, m2 = p0 - A0, p1 - A1, p2 - A2
@@ -88,7 +89,7 @@ def _vertex_contact(p0, p1, p2, D0, D1, D2, DD, r2, smax, best, A0, A1, A2):
     return best, 0.0, 0.0, 0.0
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def sphere_triangle(p0, p1, p2, D0, D1, D2, r, smax, a0, a1, a2, b0, b1, b2, c0, c1, c2, n0, n1, n2):
     """First contact parameter s (or inf) of the sphere p + s*D against the wall triangle abc of unit normal n,
     and the contact normal (from the touched point towards the centre, i.e. into the fluid; 0 where s is inf).
@@ -156,7 +157,7 @@ def sphere_triangle(p0, p1, p2, D0, D1, D2, r, smax, a0, a1, a2, b0, b1, b2, c0,
     return best, o0, o1, o2
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def sweep(p, D, r, smax, TRI, TN, tlo, thi, g_origin, g_inv_h, g_dims, g_start, g_items, out_n):
     """Earliest wall contact of the sphere along p + s*D, s in [0, smax]: returns (s, tri) or (inf, -1)."""
     # the segment's box grown by r, in plain numbers (two np.empty(3) were an allocation and a free each call)
@@ -203,14 +204,14 @@ def sweep(p, D, r, smax, TRI, TN, tlo, thi, g_origin, g_inv_h, g_dims, g_start, 
     return best, btri
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _sub_bin(x, origin, inv_h, i, m):
     """Sub-bin (0 .. m-1) along one axis of coarse bin i split m ways, at coordinate x: a monotone map of x, the
     same for the triangles filled in (``refine_wall_grid``) and the boxes looked up."""
     return min(max(int((x - origin) * (inv_h * m)) - i * m, 0), m - 1)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _sub_ranges(lo0, hi0, lo1, hi1, lo2, hi2, o0, o1, o2, h0, h1, h2, i, j, k, m):
     """The sub-bins (first and last along each axis) of coarse bin (i, j, k), split m ways, that the box
     [lo, hi] reaches (``_sub_bin``); plain numbers only, as its callers are in the sweep's loop."""
@@ -218,7 +219,7 @@ def _sub_ranges(lo0, hi0, lo1, hi1, lo2, hi2, o0, o1, o2, h0, h1, h2, i, j, k, m
             _sub_bin(hi1, o1, h1, j, m), _sub_bin(lo2, o2, h2, k, m), _sub_bin(hi2, o2, h2, k, m))
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _bin_range(lo0, hi0, lo1, hi1, lo2, hi2, o0, o1, o2, h0, h1, h2, n0, n1, n2):
     """The coarse bins (first and last along each axis, clamped to the grid of n bins) that the box [lo, hi]
     reaches in a grid of origin o and inverse bin size h; plain numbers only (its callers are hot loops)."""
@@ -227,7 +228,7 @@ def _bin_range(lo0, hi0, lo1, hi1, lo2, hi2, o0, o1, o2, h0, h1, h2, n0, n1, n2)
             min(max(int((lo2 - o2) * h2), 0), n2 - 1), min(max(int((hi2 - o2) * h2), 0), n2 - 1))
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _box_near_wall(points, tets, e, rmax, tlo, thi, w_origin, w_inv_h, w_dims, w_start, w_items):
     """Does tet e's bounding box, grown by rmax, overlap the box of a wall triangle of the wall grid (w_*)?"""
     lo0 = lo1 = lo2 = np.inf
@@ -268,7 +269,7 @@ def _box_near_wall(points, tets, e, rmax, tlo, thi, w_origin, w_inv_h, w_dims, w
     return False
 
 
-@numba.njit(cache=True, error_model="numpy", parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def near_wall_flags(points, tets, rmax, wall_ids, tlo, thi, w_origin, w_inv_h, w_dims, w_start, w_items,
                     g_origin, g_inv_h, g_dims, g_start, g_items):
     """Per tet: does its bounding box, grown by rmax, overlap a wall triangle's box (the wall grid w_*)?  Only
@@ -302,7 +303,7 @@ def near_wall_flags(points, tets, rmax, wall_ids, tlo, thi, w_origin, w_inv_h, w
             cells[n_reached] = b
             n_reached += 1
     state = np.zeros(tets.shape[0], dtype=np.int8)  # 0 not tested, 1 tested: far, 2 tested: near
-    for c in numba.prange(cells.shape[0]):
+    for c in prange(cells.shape[0]):
         b = cells[c]
         for q in range(g_start[b], g_start[b + 1]):
             e = g_items[q]
@@ -317,7 +318,7 @@ SUB_BIN_ITEMS = 8   # ... of m^3 bins, m = (its count / this)^(1/3), 2 .. MAX_SP
 MAX_SPLIT = 8
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def refine_wall_grid(start, items, tlo, thi, origin, inv_h, dims, dense, per_sub, max_split):
     """(start, items) of the wall grid with every bin of more than ``dense`` triangles split into a sub-grid
     (module docstring): the coarse bins' lists first, then one block per dense bin, [m, m^3 + 1 offsets,

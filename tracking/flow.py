@@ -10,8 +10,9 @@ import re
 import time as _time
 import warnings
 
-import numba
 import numpy as np
+
+from bouncestick.jit import njit, prange
 
 from . import cache as _cache
 from .errors import FlowFieldError, PatchError
@@ -38,9 +39,9 @@ OPENFOAM_TYPES = {"wall": "wall", "symmetryPlane": "symmetry", "symmetry": "symm
                   "cyclicPeriodicAMI": "periodic"}
 
 
-@numba.njit(cache=True, error_model="numpy", parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True, split=("tet", "X", "out"))
 def _interp(F, tets, values, tet, X, out):
-    for p in numba.prange(X.shape[0]):
+    for p in prange(X.shape[0]):
         lam = np.empty(4)
         t = tet[p]
         if t < 0:

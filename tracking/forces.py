@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from bouncestick.jit import njit
 
 DRAG_MODELS = {"none": 0, "stokes": 1, "schiller_naumann": 2}
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def cunningham(d, mfp):
     """Cunningham slip correction, Davies (1945) coefficients: Cc = 1 + Kn (1.257 + 0.400 exp(-1.10/Kn)),
     Kn = 2 lambda / d (lambda = gas mean free path)."""
@@ -22,7 +23,7 @@ def cunningham(d, mfp):
     return 1.0 + kn * (1.257 + 0.4 * math.exp(-1.1 / kn))
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def drag_tau(model, d, rho_p, rho, mu, slip, cc):
     """Drag relaxation time tau with  dv/dt = (u - v) / tau.
 
@@ -32,13 +33,13 @@ def drag_tau(model, d, rho_p, rho, mu, slip, cc):
     return drag_tau_st(model, stokes_tau(rho_p, d, cc, mu), d, rho, mu, slip)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def stokes_tau(rho_p, d, cc, mu):
     """The Stokes relaxation time rho_p d^2 Cc / (18 mu)."""
     return rho_p * d * d * cc / (18.0 * mu)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def drag_tau_st(model, tau_st, d, rho, mu, slip):
     """drag_tau given the Stokes time tau_st = stokes_tau(rho_p, d, Cc, mu) (constant along a path when mu is:
     the push evaluates it once per particle)."""
@@ -55,7 +56,7 @@ def drag_tau_st(model, tau_st, d, rho, mu, slip):
     return tau
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def saffman_mei_cl(d, rho, mu, slip, wf):
     """Lift coefficient Cl of Saffman (1965) with Mei's (1992) correction, in the form of OpenFOAM's
     SaffmanMeiLiftForce: a = (rho/rho_p) Cl (Ur x omega_f),  Cl = 3/(2 pi sqrt(Re_w)) Cld,
@@ -75,7 +76,7 @@ def saffman_mei_cl(d, rho, mu, slip, wf):
     return 3.0 / (2.0 * math.pi * math.sqrt(rew)) * cld
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def magnus_coeff(d, rho, mu, slip, wrel):
     """Spin lift: F = (pi/8) d^2 rho C_LR |Ur| (Ur x Omega)/|Omega|, Omega = omega_p - omega_f/2.
     C_LR of Oesterle & Bui Dinh (1998): 0.45 + (Re_r/Re_p - 0.45) exp(-0.05684 Re_r^0.4 Re_p^0.3),
@@ -91,7 +92,7 @@ def magnus_coeff(d, rho, mu, slip, wrel):
     return 0.75 * rho * clr * slip / (d * wrel)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def rotation_tau(d, rho_p, rho, mu, wrel):
     """Spin relaxation time: I dOmega/dt = T,  T = -(rho/2) (d/2)^5 C_R |Omega| Omega,  I = m d^2/10.
     C_R = 64 pi / Re_r for Re_r <= 32 (Rubinow & Keller 1961, T = -pi mu d^3 Omega),
@@ -103,7 +104,7 @@ def rotation_tau(d, rho_p, rho, mu, wrel):
     return 64.0 * math.pi * rho_p / (60.0 * rho * cr * wrel)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def heating_tau(d, rho_p, cp_p, rho, mu, slip, k_g, cp_g):
     """Thermal relaxation time tau_T of a lumped (uniform-temperature) sphere, dT_p/dt = (T_g - T_p) / tau_T:
     m c_p dT_p/dt = h pi d^2 (T_g - T_p)  ->  tau_T = rho_p c_p d / (6 h),  h = Nu k_g / d, with the
@@ -118,7 +119,7 @@ def heating_tau(d, rho_p, cp_p, rho, mu, slip, k_g, cp_g):
 TALBOT_CS, TALBOT_CT, TALBOT_CM = 1.17, 2.18, 1.14
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def thermophoresis_coeff(d, rho_p, rho, mu, mfp, k_g, k_p, T):
     """c with the thermophoretic acceleration a = -c grad T (per unit particle mass).
 

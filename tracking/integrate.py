@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from bouncestick.jit import njit
 
 SCHEMES = {"analytic": 0, "analytic2": 1, "adaptive": 2}
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def phi(dt, tau):
     """(1 - exp(-dt/tau)) computed without cancellation; 1 for tau = 0+, 0 for no drag."""
     if tau == np.inf:
@@ -25,7 +26,7 @@ def phi(dt, tau):
     return -math.expm1(-dt / tau)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def etd(v0, u0, b, a, tau, dt, t, D, v):
     """Displacement D after time t (<= dt) and velocity v at t, for u(s) = u0 + b s.
 
@@ -36,7 +37,7 @@ def etd(v0, u0, b, a, tau, dt, t, D, v):
     etd_e(v0, u0, b, a, tau, t, phi(t, tau), D, v)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def etd_e(v0, u0, b, a, tau, t, e, D, v):
     """etd with e = phi(t, tau) precomputed."""
     if tau == np.inf:

@@ -11,12 +11,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
-from llvmlite import ir
-from numba import types
-from numba.core import cgutils
-from numba.core.extending import intrinsic
+
+from bouncestick.jit import intrinsic, njit, prange
 
 MAX_WALK = 2000  # tets crossed in one leg before the walk gives up and re-locates from the grid
 
@@ -59,7 +56,7 @@ def record_vertices(rec):
     return rec.view(np.int32)[:, VERTEX_COLUMN:VERTEX_COLUMN + 4]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def tet_frames(points, tets):
     """Per tet: v0 (3) and the 3x3 matrix M with lambda_{1..3} = M (x - v0), as (nt, 12)."""
     nt = tets.shape[0]
@@ -94,6 +91,10 @@ def tet_frames(points, tets):
 def prefetch_row(typingctx, arr, row, col):
     """Hint the memory system to fetch the cache line holding arr[row, col] (llvm.prefetch, read, keep in
     all levels); no effect on results, no fault for any address."""
+    # numba's modules here, not at import: a process that runs the ahead-of-time kernels never imports numba
+    from llvmlite import ir
+    from numba import types
+    from numba.core import cgutils
     sig = types.void(arr, row, col)
 
     def codegen(context, builder, signature, args):
@@ -109,7 +110,7 @@ def prefetch_row(typingctx, arr, row, col):
     return sig, codegen
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def bary(F, t, x0, x1, x2, lam):
     d0 = x0 - F[t, 0]
     d1 = x1 - F[t, 1]
@@ -123,7 +124,7 @@ def bary(F, t, x0, x1, x2, lam):
     lam[3] = l3
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def dbary(F, t, d0, d1, d2, dl):
     """Change of the barycentric coordinates along the vector d."""
     l1 = F[t, 3] * d0 + F[t, 4] * d1 + F[t, 5] * d2
@@ -136,7 +137,7 @@ def dbary(F, t, d0, d1, d2, dl):
 
 
 # ---------------------------------------------------------------------- uniform grid (CSR)
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _grid_fill(lo, hi, origin, inv_h, dims):
     n = lo.shape[0]
     nb = dims[0] * dims[1] * dims[2]
@@ -192,7 +193,7 @@ class Grid:
         return cls(origin, inv_h, dims, start, items)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def locate_point(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     """Tet containing x (largest minimum barycentric coordinate among grid candidates), or -1."""
     i = int((x[0] - g_origin[0]) * g_inv_h[0])
@@ -207,7 +208,7 @@ def locate_point(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     return best
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _best_in_bin(x, F, g_start, g_items, b, lam):
     """(tet, its least barycentric coordinate at x) for the first candidate of grid bin b that contains x, else
     the candidate whose least coordinate is largest; (-1, -inf) for an empty bin."""
@@ -225,7 +226,7 @@ def _best_in_bin(x, F, g_start, g_items, b, lam):
     return best, bestv
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def locate_into(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     """The tet at a point that may lie a round-off outside the mesh, and the point moved into it.
 
@@ -249,7 +250,7 @@ def locate_into(x, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     return best
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def locate_beside(x, F, tets, pmask, bit, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     """The tet beside a patch (nearest_beside: a vertex of it on the patch, ``pmask[point] & bit``; a periodic
     partner's, tracking/push.py) at or nearest a point just off it, and the point moved into that tet's closure
@@ -267,7 +268,7 @@ def locate_beside(x, F, tets, pmask, bit, g_origin, g_inv_h, g_dims, g_start, g_
     return best
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def nearest_beside(x, F, tets, pmask, bit, g_origin, g_inv_h, g_dims, g_start, g_items):
     """(tet, its least barycentric coordinate at x, how far x lies outside it [m]) of the tets beside a patch
     that contains x (0 m) or, where none does, that lies nearest it (by the farthest of its faces' planes that x
@@ -309,7 +310,7 @@ def nearest_beside(x, F, tets, pmask, bit, g_origin, g_inv_h, g_dims, g_start, g
     return best, bestv, bestd
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _outside(F, t, lam):
     """How far a point with barycentric coordinates lam (not all >= 0) lies outside tet t: the largest distance
     behind one of its faces' planes, -lam_f / |grad lam_f| (a lower bound of the distance to the tet)."""
@@ -326,7 +327,7 @@ def _outside(F, t, lam):
     return d
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def move_into(x, F, t):
     """Move a point near tet t into its closure: straight onto the plane of each face it lies behind (the
     shortest move, the gap itself; setting the coordinate to 0 and scaling the others moves it towards the
@@ -354,7 +355,7 @@ def move_into(x, F, t):
     _clamp_into(x, F, t, lam)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _clamp_into(x, F, t, lam):
     """Move x to the point of tet t's closure with its negative barycentric coordinates set to 0 and the others
     scaled to sum 1 (lam: scratch)."""
@@ -366,7 +367,7 @@ def _clamp_into(x, F, t, lam):
     _point_at(F, t, lam[1] / tot, lam[2] / tot, lam[3] / tot, x)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _point_at(F, t, l1, l2, l3, x):
     """x = x0 + J (l1, l2, l3): the point of tet t with barycentric coordinates (1 - l1 - l2 - l3, l1, l2, l3),
     J the inverse of the frame's matrix (its rows in F[t, 3:12])."""
@@ -382,7 +383,7 @@ def _point_at(F, t, l1, l2, l3, x):
                       + (m00 * m11 - m01 * m10) * l3) / det
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def inset(x, F, t, frac, lam):
     """Move x, a point of tet t's closure, the fraction ``frac`` of the way to the tet's centroid: its barycentric
     coordinates (1 - frac) lam + frac / 4, none of them 0.  For the periodic image of a crossing point, which
@@ -394,15 +395,15 @@ def inset(x, F, t, frac, lam):
               (1.0 - frac) * lam[3] + 0.25 * frac, x)
 
 
-@numba.njit(cache=True, error_model="numpy", parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True, split=("X",))
 def locate_many(X, F, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     out = np.empty(X.shape[0], dtype=np.int64)
-    for p in numba.prange(X.shape[0]):
+    for p in prange(X.shape[0]):
         out[p] = locate_point(X[p], F, g_origin, g_inv_h, g_dims, g_start, g_items, tol)
     return out
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def walk(F, nbr, near_wall, tet, p, D, smax, lam, dl, have_lam=False):
     """Walk the point p + s*D from s=0 (in tet) towards s=smax.
 

@@ -19,12 +19,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
-from llvmlite import ir
-from numba import types
-from numba.core import cgutils
-from numba.core.extending import intrinsic
+
+from bouncestick.jit import intrinsic, njit, prange
 
 from .brownian import ou_coefficients, step_key, step_limit, thermal_variance
 from .contact import sweep
@@ -48,6 +45,10 @@ from .locate import MAX_WALK, inset, locate_beside, locate_point, move_into, nea
 @intrinsic
 def _cycles(typingctx):
     """The CPU cycle counter (llvm.readcyclecounter), for the optional in-kernel time breakdown."""
+    # numba's modules here, not at import: a process that runs the ahead-of-time kernels never imports numba
+    from llvmlite import ir
+    from numba import types
+    from numba.core import cgutils
     sig = types.int64()
 
     def codegen(context, builder, signature, args):
@@ -91,7 +92,7 @@ PATCH_TYPES = {"wall": WALL, "inlet": INLET, "outlet": OUTLET, "symmetry": SYMME
 FRAME_TURN = 0.05  # a rotating frame: at most this angle [rad] of its turn per step (tracking/frame.py)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rhop,
              ev_tri, ev_n, ev_pos, lost_why,
              F, tets, nbr, tetL, tet_cell, U, props, near_wall, wall_nrm,
@@ -850,7 +851,7 @@ def _advance(idx, lo, hi, pos, vel, spin, tet, time, nstep, status, ncont, dtnex
         status[p] = st
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _wall_normal_quadratic(u, lam, k, tets, F, wn, U):
     """near_wall_velocity = "quadratic", in a tet with vertices on a wall: the wall-normal velocity that its vertices
     off the wall bring, linear in their weight w (the sum of their lambda, ~ the distance d from the wall near it),
@@ -896,7 +897,7 @@ def _wall_normal_quadratic(u, lam, k, tets, F, wn, U):
     return w, g0, g1, g2
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _change_frame(ztab, a, b, x, v, spin):
     """A velocity (and spin) relative to zone a's frame made relative to zone b's at the point x: the absolute
     v + Omega_a x (x - o_a), less Omega_b x (x - o_b); spin + Omega_a - Omega_b (row 0 of ztab: the still frame)."""
@@ -911,7 +912,7 @@ def _change_frame(ztab, a, b, x, v, spin):
         spin[2] += sign * W2
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _frame_change(W0, W1, W2, q0, q1, q2, v0, v1, v2, D0, D1, D2, w0, w1, w2):
     """Half the change of the frame's acceleration -2 Omega x v - Omega x (Omega x r) from the step's start (r = q,
     velocity v) to its end (q + D, w): the trapezoidal correction of taking it constant at its start value."""
@@ -924,14 +925,14 @@ def _frame_change(W0, W1, W2, q0, q1, q2, v0, v1, v2, D0, D1, D2, w0, w1, w2):
             -(W0 * dv1 - W1 * dv0) - 0.5 * (W0 * c1 - W1 * c0))
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _moved(ptab, j, x, out):
     """out = Q x + t for row j of the periodic table."""
     for q in range(3):
         out[q] = ptab[j, 9 + q] + ptab[j, 3 * q] * x[0] + ptab[j, 3 * q + 1] * x[1] + ptab[j, 3 * q + 2] * x[2]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _map_by_row(ptab, j, x, D, tx, tD):
     """x <- Q x + t and D <- Q D for row j of the periodic table (a crossing point and the rest of its step;
     tx, tD: scratch)."""
@@ -943,14 +944,14 @@ def _map_by_row(ptab, j, x, D, tx, tD):
         D[q] = ptab[j, 3 * q] * tD[0] + ptab[j, 3 * q + 1] * tD[1] + ptab[j, 3 * q + 2] * tD[2]
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _zone_frame(ztab, z):
     """(Omega, origin, |Omega|) of zone z of the MRF table (row 0: the still frame)."""
     W0, W1, W2 = ztab[z, 0], ztab[z, 1], ztab[z, 2]
     return W0, W1, W2, ztab[z, 3], ztab[z, 4], ztab[z, 5], math.sqrt(W0 * W0 + W1 * W1 + W2 * W2)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _turn(ptab, j, R):
     """R <- Q R, Q the rotation of row j of the periodic table (at a crossing the velocity and spin at the step's
     end turn with it)."""
@@ -960,27 +961,27 @@ def _turn(ptab, j, R):
             R[q, m] = ptab[j, 3 * q] * r0 + ptab[j, 3 * q + 1] * r1 + ptab[j, 3 * q + 2] * r2
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _turned(ptab, j, e0, e1, e2):
     """Q e for the rotation Q of row j of the periodic table."""
     return (ptab[j, 0] * e0 + ptab[j, 1] * e1 + ptab[j, 2] * e2, ptab[j, 3] * e0 + ptab[j, 4] * e1 + ptab[j, 5] * e2,
             ptab[j, 6] * e0 + ptab[j, 7] * e1 + ptab[j, 8] * e2)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _identity(R):
     for i in range(3):
         for m in range(3):
             R[i, m] = 1.0 if i == m else 0.0
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _rotate(R, src, dst):
     for q in range(3):
         dst[q] = R[q, 0] * src[0] + R[q, 1] * src[1] + R[q, 2] * src[2]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _spin_update(om, wf, t, taur, R, sign, tmp):
     """omega_p relaxes towards omega_f/2 with the rotational drag time taur (exact for frozen taur)."""
     e = 0.0 if taur == np.inf else -math.expm1(-t / taur)
@@ -990,7 +991,7 @@ def _spin_update(om, wf, t, taur, R, sign, tmp):
         om[q] = sign * (R[q, 0] * tmp[0] + R[q, 1] * tmp[1] + R[q, 2] * tmp[2])
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _nudge(F, nbr, near_wall, k, x, n, r, L, lam, dl, tmp):
     """Move x a hair (1e-3 r + 1e-9 cell size) along n into the fluid; returns the tet."""
     eps = 1e-3 * r + 1e-9 * L
@@ -1004,7 +1005,7 @@ def _nudge(F, nbr, near_wall, k, x, n, r, L, lam, dl, tmp):
     return k
 
 
-@numba.njit(cache=True, error_model="numpy", parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True, split=("idx",))
 def push(idx, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rhop,
          ev_tri, ev_n, ev_pos, lost_why,
          F, tets, nbr, tetL, tet_cell, U, props, near_wall, wall_nrm,
@@ -1016,7 +1017,7 @@ def push(idx, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rho
     # chunks: numba.get_num_threads() here would make the kernel uncacheable (a dynamic global)
     n = idx.shape[0]
     nch = min(n, 64)
-    for c in numba.prange(nch):
+    for c in prange(nch):
         _advance(idx, c * n // nch, (c + 1) * n // nch, pos, vel, spin, tet, time, nstep, status, ncont, dtnext,
                  diam, rhop, ev_tri, ev_n, ev_pos, lost_why,
                  F, tets, nbr, tetL, tet_cell, U, props, near_wall, wall_nrm,
@@ -1025,7 +1026,7 @@ def push(idx, pos, vel, spin, tet, time, nstep, status, ncont, dtnext, diam, rho
                  temp, cpp, ttab, ptab, pmask, tzone, ztab)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _turb_at(turb, tets, tet_cell, k, lam, interp, col):
     """Column col of the turbulence table at the particle: barycentric in tet k, or the cell's value."""
     if interp == 0:
@@ -1034,7 +1035,7 @@ def _turb_at(turb, tets, tet_cell, k, lam, interp, col):
     return turb[tet_cell[k], col]
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _tet_grad(tab, tets, F, k, col):
     """The gradient in tet k of column col of a per-point table, linear in the tet:
     sum_i (f_i - f_0) grad lambda_i (grad lambda_i = row i of the frame in F's columns 3..11)."""
@@ -1048,7 +1049,7 @@ def _tet_grad(tab, tets, F, k, col):
     return g0, g1, g2
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")  # a call would reference-count cw
+@njit(cache=True, error_model="numpy", inline="always")  # a call would reference-count cw
 def _scalar_states(h, therm, Tp, Tg, tauT, disp, tleft, tl_crw, du0, du1, du2, cw, rkey, ecount):
     """The particle's scalar states after time h (a full step, or the part up to a contact): the temperature
     relaxed exactly towards the frozen T_g, the DRW eddy's time left, the CRW's Ornstein-Uhlenbeck step.
@@ -1063,7 +1064,7 @@ def _scalar_states(h, therm, Tp, Tg, tauT, disp, tleft, tl_crw, du0, du1, du2, c
     return Tp, tleft, du0, du1, du2, ecount
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _crw_seen(turb, tets, tet_cell, k, lam, interp, F, u, nu, time_scale, cw):
     """The CRW's local frame and statistics at the particle into cw (tracking.dispersion.crw)."""
     tk = _turb_at(turb, tets, tet_cell, k, lam, interp, 0)
@@ -1079,7 +1080,7 @@ def _crw_seen(turb, tets, tet_cell, k, lam, interp, F, u, nu, time_scale, cw):
     local_statistics(tk, te, y, n0, n1, n2, ut, g0, g1, g2, u[0], u[1], u[2], nu, time_scale, cw)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _crw_update(eta0, eta1, eta2, h, tl, cw, rkey, counter):
     """Exact Ornstein-Uhlenbeck step of the normalised Langevin equation over h (tracking.dispersion.crw,
     eq. 2): eta e^{-h/T_L} + T_L (d sigma_i/d x_i)(1 - e^{-h/T_L}) + sqrt(1 - e^{-2h/T_L}) xi."""

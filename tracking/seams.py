@@ -29,8 +29,9 @@ The flow is changed in place, once: every tracker on it then sees the same field
 
 from __future__ import annotations
 
-import numba
 import numpy as np
+
+from bouncestick.jit import njit
 
 from .flow import _interp
 from .locate import locate_beside, record_vertices
@@ -43,7 +44,7 @@ TOLERANCE = 1e-5   # of the mean speed: a pass that changes no value by more has
 IMAGE_REACH = 1e-3
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _image_tets(Y, F, tets, on_partner, g_origin, g_inv_h, g_dims, g_start, g_items, tol):
     """The tet beside the partner patch at each point of Y (moved in place into its closure, as the push's
     periodic images are: locate.locate_beside), or -1.  ``on_partner``: 1 at the partner's points, else 0."""

@@ -22,7 +22,8 @@ docs/physics.md ("Adaptive integrator") describes the error norm and the remaini
 import math
 
 import numpy as np
-from numba import njit
+
+from bouncestick.jit import njit
 
 from ..kernels import layout as L
 from ..kernels.approach import approach

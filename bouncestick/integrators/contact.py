@@ -20,7 +20,7 @@ docs/physics.md "Adaptive integrator"):
 
 import math
 
-from numba import njit
+from bouncestick.jit import njit
 
 from ..kernels.normal import (
     escape_coefficients,

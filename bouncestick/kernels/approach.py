@@ -3,7 +3,7 @@ the squeeze-film loss on approach and the contact time scale."""
 
 import math
 
-from numba import njit
+from bouncestick.jit import njit
 
 from . import layout as L
 from .normal import sticking_velocity

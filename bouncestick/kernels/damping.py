@@ -13,7 +13,7 @@ dashpot and may pull near the end of contact; see docs/physics.md.
 
 import math
 
-from numba import njit
+from bouncestick.jit import njit
 
 EFFECTIVE_MASS_FACTOR = math.sqrt(2.0)
 

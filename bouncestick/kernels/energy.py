@@ -11,7 +11,7 @@ both bounds (Hairer, Lubich & Wanner 2006, section IV.4, projection methods); in
 
 import math
 
-from numba import njit
+from bouncestick.jit import njit
 
 
 @njit(cache=True)

@@ -15,7 +15,8 @@ exact form cannot drift. Only the plastic branch (eq 12) is integrated increment
 import math
 
 import numpy as np
-from numba import njit
+
+from bouncestick.jit import njit
 
 
 @njit(cache=True)

@@ -8,7 +8,7 @@ convention it is a_0 = (9 pi Gamma R^2 / (2 E*))^(1/3).
 
 import math
 
-from numba import njit
+from bouncestick.jit import njit
 
 
 @njit(cache=True)

@@ -8,7 +8,7 @@ approach, and again on rebound, is independent of speed:
 
 import math
 
-from numba import njit
+from bouncestick.jit import njit
 
 
 @njit(cache=True)

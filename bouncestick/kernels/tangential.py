@@ -28,7 +28,7 @@ V_s = V_t + R Omega (paper eq 23); a sphere rolling forward has Omega = -V_t / R
 
 import math
 
-from numba import njit
+from bouncestick.jit import njit
 
 CUNDALL_STRACK = 0
 MINDLIN = 1

@@ -44,12 +44,12 @@ from __future__ import annotations
 
 import math
 
-import numba
+from bouncestick.jit import njit
 
 Y_BLEND0, Y_BLEND1 = 100.0, 200.0  # y+ where the near-wall fits start blending into the RANS values, and end
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def near_wall_weight(yp):
     """1 for y+ <= 100, 0 for y+ >= 200, cubic smoothstep in between."""
     if yp <= Y_BLEND0:
@@ -60,13 +60,13 @@ def near_wall_weight(yp):
     return 1.0 - s * s * (3.0 - 2.0 * s)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def sigma_normal_plus(yp):
     """Wall-normal rms in wall units, Kallio & Reeks (1989): 0.005 y+^2 / (1 + 0.002923 y+^2.128), eq. (3)."""
     return 0.005 * yp * yp / (1.0 + 0.002923 * yp**2.128)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def lagrangian_time_plus(yp):
     """Fluid Lagrangian integral time in wall units, Kallio & Reeks (1989), eq. (4)."""
     if yp <= 5.0:
@@ -74,7 +74,7 @@ def lagrangian_time_plus(yp):
     return 7.122 + 0.5731 * yp - 0.00129 * yp * yp
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def rms(y, k, utau, nu):
     """(sigma_n, sigma_t): wall-normal and wall-parallel rms fluctuation at wall distance y [m] for the
     RANS k, friction velocity utau and kinematic viscosity nu (docstring of the module)."""
@@ -82,7 +82,7 @@ def rms(y, k, utau, nu):
     return s_n, s_t
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def rms_and_slopes(y, k, utau, nu):
     """sigma_n, sigma_t and their partial derivatives d/dy (at fixed k) and d/dk (at fixed y):
     (sigma_n, sigma_t, dsigma_n/dy, dsigma_n/dk, dsigma_t/dy, dsigma_t/dk), analytic.
@@ -120,7 +120,7 @@ def rms_and_slopes(y, k, utau, nu):
     return s_n, s_t, sn_y, sn_k, st_y, st_k
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def lagrangian_time(y, k, eps, utau, nu, time_scale):
     """T_L: Kallio & Reeks near the wall, C_L k / epsilon away from it, blended (module docstring)."""
     t_core = time_scale * k / eps if (eps > 0.0 and k > 0.0) else 0.0
@@ -133,7 +133,7 @@ def lagrangian_time(y, k, eps, utau, nu, time_scale):
     return w * lagrangian_time_plus(yp) * nu / (utau * utau) + (1.0 - w) * t_core
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def local_statistics(k, eps, y, n0, n1, n2, utau, gk0, gk1, gk2, u0, u1, u2, nu, time_scale, cw):
     """The CRW's local frame and statistics at the particle, into cw[0:16]:
     e_s (0:3), e_n (3:6), e_z (6:9), sigma_s, sigma_n, sigma_z (9:12), d sigma_i / d x_i along e_i (12:15),

@@ -24,15 +24,16 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from bouncestick.jit import njit
 
 from .streams import normal, uniform
 
 LIFETIMES = {"fixed": 0, "random": 1}
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def new_eddy(k, eps, time_scale, random_lifetime, key, counter):
     """The fluctuation (3 components) and the lifetime tau_e of eddy number `counter` of the stream `key`,
     for the local k and epsilon.  No turbulence (k or epsilon <= 0): u' = 0, tau_e = 0."""
@@ -48,7 +49,7 @@ def new_eddy(k, eps, time_scale, random_lifetime, key, counter):
     return rms * z0, rms * z1, rms * z2, tau_e
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def interaction_time(tau_e, k, tau_p, slip):
     """min(tau_e, t_cross), t_cross = -tau_p ln(1 - L_e / (tau_p |u - u_p|)), L_e = tau_e sqrt(2k/3);
     tau_e where the argument of the logarithm is <= 0, or without drag."""

@@ -15,14 +15,15 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from bouncestick.jit import njit
 
 GOLDEN_GAMMA = np.uint64(0x9E3779B97F4A7C15)  # splitmix64's increment (odd, 2^64 / golden ratio)
 SLOTS = 8  # random words per counter value (an eddy or a step uses at most this many)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def mix64(z):
     """splitmix64's finaliser (Steele et al. 2014, Stafford's Mix13): a bijection of 64-bit words."""
     z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
@@ -30,13 +31,13 @@ def mix64(z):
     return z ^ (z >> np.uint64(31))
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def stream_key(seed, pid):
     """The key of particle pid's stream in the run with this seed (both integers >= 0)."""
     return mix64(mix64(np.uint64(seed) * GOLDEN_GAMMA + GOLDEN_GAMMA) ^ (np.uint64(pid) * GOLDEN_GAMMA))
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def uniform(key, counter, slot):
     """Uniform in (0, 1) (never 0 or 1): the (counter * SLOTS + slot)-th splitmix64 output of the stream,
     its upper 53 bits centred in their interval."""
@@ -45,7 +46,7 @@ def uniform(key, counter, slot):
     return (float(h >> np.uint64(11)) + 0.5) * (1.0 / 9007199254740992.0)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def inverse_normal_cdf(p):
     """The standard normal quantile of p in (0, 1): Wichura (1988), AS 241 (PPND16), its three rational
     approximations (|p - 1/2| <= 0.425; r = sqrt(-ln min(p, 1-p)) <= 5; r > 5), coefficients as published
@@ -81,13 +82,13 @@ def inverse_normal_cdf(p):
     return -x if q < 0.0 else x
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def normal(key, counter, slot):
     """A standard normal: the inverse normal CDF of the uniform of this slot."""
     return inverse_normal_cdf(uniform(key, counter, slot))
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def normals3(seed, pid, counter, out):
     """Three standard normals of (seed, pid, counter) into out[0:3] (slots 0-2; for tests and tools)."""
     key = stream_key(seed, pid)

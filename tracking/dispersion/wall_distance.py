@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from bouncestick.jit import njit, prange
 
 KAPPA, B_LOG = 0.41, 5.2  # von Karman constant and log-law intercept in Spalding's (1961) law
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _closest_on_triangle(p0, p1, p2, a, b, c):
     """Closest point to p on triangle abc (Ericson 2005, sec. 5.1.5, ClosestPtPointTriangle)."""
     ab0, ab1, ab2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
@@ -63,7 +64,7 @@ def _closest_on_triangle(p0, p1, p2, a, b, c):
 LEAF = 4  # triangles per leaf of the bounding-volume hierarchy
 
 
-@numba.njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _build_bvh(tlo, thi, cen):
     """Bounding-volume hierarchy of triangles (boxes tlo/thi, centroids cen): median splits along the longest
     axis of the centroids' box, LEAF triangles per leaf.  Returns node boxes, children (-1 at leaves), the
@@ -121,7 +122,7 @@ def _build_bvh(tlo, thi, cen):
         start[:n_nodes].copy(), count[:n_nodes].copy(), order
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _box_dist2(p0, p1, p2, lo, hi, nd):
     """Squared distance from the point to node nd's box (0 inside)."""
     d0 = max(lo[nd, 0] - p0, 0.0, p0 - hi[nd, 0])
@@ -130,11 +131,11 @@ def _box_dist2(p0, p1, p2, lo, hi, nd):
     return d0 * d0 + d1 * d1 + d2 * d2
 
 
-@numba.njit(cache=True, error_model="numpy", parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True, split=("P", "best_d", "best_t", "best_q"))
 def _nearest(P, tri_pts, lo, hi, left, right, start, count, order, best_d, best_t, best_q):
     """Exact nearest triangle of each point: branch and bound down the hierarchy (a subtree is skipped when
     its box is farther than the best distance found), nearer child first."""
-    for i in numba.prange(P.shape[0]):
+    for i in prange(P.shape[0]):
         p0, p1, p2 = P[i, 0], P[i, 1], P[i, 2]
         stack = np.empty(128, np.int64)
         top = 0
