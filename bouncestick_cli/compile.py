@@ -3,8 +3,9 @@
 A first run after installing would compile about two minutes of kernels (the tracker's push most of it, then the
 DEM's batch resolver) before tracking starts. This command does that work at install time (the README's install
 command calls it): it runs SCENE (default: the shipped case, ``cases/cylinder_crossflow/scene.toml``) with two
-particles per diameter into a temporary folder, without pictures, while a second process compiles the DEM's batch
-kernel (:mod:`bouncestick.warmup`), and waits for both. Numba writes the machine code to its on-disk cache
+particles per diameter (once from each point of a scene that lists its injection points) into a temporary
+folder, without pictures, while a second process compiles the DEM's batch kernel (:mod:`bouncestick.warmup`),
+and waits for both. Numba writes the machine code to its on-disk cache
 (``__pycache__`` beside the sources, or ``$NUMBA_CACHE_DIR``), from which later runs load it in about a second.
 The run also fills the cache of prepared meshes (tracking.cache) for SCENE's flow. Last, the project's Python
 modules are compiled to bytecode (:func:`compile_bytecode`), so that a run does not compile them from source where
@@ -97,7 +98,8 @@ def compile_for(scene_path: Path, stream=sys.stderr) -> float:
         tick.start()
     try:
         with tempfile.TemporaryDirectory(prefix="bouncestick_compile_") as tmp:
-            run_scene(scene, output_dir=Path(tmp) / "out", count=2, pictures=False, progress=None, keep=False)
+            run_scene(scene, output_dir=Path(tmp) / "out", count=few_particles(scene), pictures=False,
+                      progress=None, keep=False)
         if uncompiled(tracking_kernels()):
             _prepare_a_small_flow()
         warmup.wait()
@@ -109,6 +111,13 @@ def compile_for(scene_path: Path, stream=sys.stderr) -> float:
         if tick is not None:
             tick.join()
     return time.perf_counter() - t0
+
+
+def few_particles(scene) -> int:
+    """Particles per diameter for the compiling run: 2, or once from each of the scene's injection points (a
+    count must be a multiple of their number)."""
+    points = scene.particles["injection"].get("points")
+    return 2 if points is None else len(points)
 
 
 def _prepare_a_small_flow() -> None:
@@ -154,7 +163,8 @@ def record_main(out: Path, scene_path: Path) -> None:
     for cache in ("0", "1"):  # a flow prepared now (writable arrays) and one loaded from the cache (read-only)
         os.environ["BOUNCESTICK_CACHE"] = cache
         with tempfile.TemporaryDirectory(prefix="bouncestick_record_") as tmp:
-            run_scene(scene, output_dir=Path(tmp) / "out", count=2, pictures=False, progress=None, keep=False)
+            run_scene(scene, output_dir=Path(tmp) / "out", count=few_particles(scene), pictures=False,
+                      progress=None, keep=False)
     _prepare_a_small_flow()
     warmup.compile_dem_kernels()
     from bouncestick import ImpactModel  # `bouncestick impact`: one impact, with and without its history
