@@ -19,10 +19,10 @@ is needed only after upgrading numba or editing a kernel; a run still compiles w
 Then the kernels that the run called from Python are built ahead of time into one extension module
 (:mod:`bouncestick.aot`, in the cache folder's ``kernels/``): a later run imports it instead of numba, 0.3-0.6 s
 less start-up. Their argument types are recorded by a second process that runs SCENE once more from numba's
-cache, once without and once with the prepared-mesh cache, and one DEM impact as ``bouncestick impact`` makes it
-(:func:`record_main`). That step needs a C compiler
-and Python's headers; without them it says so and runs use numba's cache. ``--no-ahead-of-time`` skips it and
-deletes modules built before.
+cache, once without and once with the prepared-mesh cache (:func:`record_main`). ``bouncestick impact`` and
+``sweep`` keep numba's kernels (recording their single-impact kernels compiled ~50 s more on a fresh install).
+That step needs a C compiler and Python's headers; without them it says so and runs use numba's cache.
+``--no-ahead-of-time`` skips it and deletes modules built before.
 
 >>> p = make_parser()
 >>> p.parse_args(["compile"]).scene is None
@@ -167,11 +167,6 @@ def record_main(out: Path, scene_path: Path) -> None:
                       progress=None, keep=False)
     _prepare_a_small_flow()
     warmup.compile_dem_kernels()
-    from bouncestick import ImpactModel  # `bouncestick impact`: one impact, with and without its history
-
-    model = ImpactModel.from_names("NH4", "molybdenum")
-    model.impact(4.9e-6, 10.0, 90.0)
-    model.impact(4.9e-6, 10.0, 30.0, history=True)
     part = out.with_name(out.name + ".part")
     with open(part, "wb") as f:
         pickle.dump(entry_points(), f)
