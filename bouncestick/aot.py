@@ -246,6 +246,10 @@ def _run_pieces(fn, args, split_pos, n, threads):
     return np.concatenate(results)
 
 
+#: the kernels called with argument types the module lacks ("module:qualname"), run by numba instead
+MISSED: set[str] = set()
+
+
 class Kernel:
     """An ``@njit`` function where the ahead-of-time module is loaded: a call runs the module's export for its
     argument types (on threads over the ``split`` arguments for a parallel kernel), or, for types it was not
@@ -282,6 +286,7 @@ class Kernel:
         fn = table.get(tuple(value_key(a) for a in args))
         if fn is None:
             self.calls_jit += 1
+            MISSED.add(self.name)
             return self.dispatcher()(*args)
         self.calls_ahead_of_time += 1
         threads = _threads[0]

@@ -124,3 +124,13 @@ def max_threads() -> int:
     from . import aot
 
     return aot.default_threads()
+
+
+def missed() -> list[str]:
+    """The kernels this process called with argument types the ahead-of-time module lacks, which numba ran (its
+    import, and its compile where its cache has them not): empty in numba's mode."""
+    if MODE == "jit":
+        return []
+    from . import aot
+
+    return sorted(aot.MISSED)

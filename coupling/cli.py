@@ -46,6 +46,10 @@ def cmd_run(args) -> int:
     rate = s["wall_model_impacts_per_s"]
     print(f"wall impacts {s['impacts']}" + (f" ({rate:,.0f} per s through the wall model)" if rate else ""))
     print(f"wall time {s['wall_time_s']:.1f} s; results in {result.output_dir}")
+    if s.get("kernels_not_ahead_of_time"):
+        print(f"note: numba ran kernels that the ahead-of-time module lacks for this scene "
+              f"({', '.join(s['kernels_not_ahead_of_time'])}): `bouncestick compile {args.scene}` adds them",
+              file=sys.stderr)
     if s["impacts_outside_validity_range"]:
         trained = "; ".join(f"{patch}: " + ", ".join(_span(k, lo, hi) for k, (lo, hi) in ranges.items())
                             for patch, ranges in s.get("surrogate_trained_ranges", {}).items())

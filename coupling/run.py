@@ -547,6 +547,7 @@ def _summary(scene, merger, models, wall_time, n, dep, class_mass, notes, n_chun
     out = {
         "completed": True, "bouncestick_version": __version__,
         "kernels": {"aot": "ahead-of-time module", "jit": "numba"}[jit.MODE],
+        "kernels_not_ahead_of_time": jit.missed(),
         "scene": str(scene.path), "injected": int(n),
         "fates": {k: int(fates[FATES.index(k)]) for k in ("stuck", "escaped", "active", "lost")},
         "per_patch": per_patch, "per_diameter": per_d, "wall_time_s": round(wall_time, 3),

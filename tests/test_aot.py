@@ -147,7 +147,7 @@ numba_before = "numba" in sys.modules
 out32 = np.empty((4, 2), np.float32)
 FL._interp(f.F, f.mesh.tets, values.astype(np.float32), tet, X, out32)   # float32: not in the module
 print(json.dumps({"mode": jit.MODE, "built_calls": built_calls, "numba_before": numba_before,
-                  "jit_calls": FL._interp.calls_jit, "numba_after": "numba" in sys.modules,
+                  "jit_calls": FL._interp.calls_jit, "numba_after": "numba" in sys.modules, "missed": jit.missed(),
                   "exact": np.allclose(out, 3.0 * X[:, :2], rtol=0, atol=1e-12),
                   "exact32": np.allclose(out32, 3.0 * X[:, :2], rtol=0, atol=1e-6)}))
 """
@@ -165,7 +165,7 @@ def test_argument_types_the_module_lacks_go_to_numba(built):
     assert r.returncode == 0, r.stdout + r.stderr
     got = json.loads(r.stdout.strip().splitlines()[-1])
     assert got == {"mode": "aot", "built_calls": 1, "numba_before": False, "jit_calls": 1, "numba_after": True,
-                   "exact": True, "exact32": True}
+                   "missed": ["tracking.flow:_interp"], "exact": True, "exact32": True}  # (the run's note names it)
 
 
 @needs_compiler
