@@ -36,9 +36,12 @@ def child(args) -> None:
 
     times["import numpy"] = time.perf_counter() - t0
     t = time.perf_counter()
-    import numba  # noqa: F401
+    from bouncestick import jit  # numba's kernels or the ahead-of-time module's (BOUNCESTICK_KERNELS)
 
-    times["import numba"] = time.perf_counter() - t
+    if jit.MODE == "jit":
+        import numba  # noqa: F401
+
+    times["import numba" if jit.MODE == "jit" else "choose the ahead-of-time module"] = time.perf_counter() - t
     t = time.perf_counter()
     import bouncestick_cli as bcli
     import coupling.run  # noqa: F401
@@ -67,7 +70,7 @@ def child(args) -> None:
     times.update(prof.times)
     info = prof.cache_info
     times["run wall_time_s (summary)"] = summary["wall_time_s"]
-    print("@@" + json.dumps({"times": times, "cache": info.get("cache"),
+    print("@@" + json.dumps({"times": times, "cache": info.get("cache"), "kernels": summary["kernels"],
                              "compiled": [d.py_func.__name__ for d in kernels], "fates": summary["fates"],
                              "impacts": summary["impacts"]}))
     from coupling.cli import _leave
@@ -106,6 +109,9 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--cold", action="store_true", help="first a run with empty numba caches (a fresh install)")
     ap.add_argument("--no-pictures", action="store_true")
+    ap.add_argument("--kernels", choices=("aot", "jit"), default="aot",
+                    help="the warm runs on the ahead-of-time module (built first, as the README's install command "
+                         "does; default) or on numba's cached kernels")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--output", help=argparse.SUPPRESS)
     ap.add_argument("--cache", default="on", help=argparse.SUPPRESS)
@@ -118,12 +124,17 @@ def main() -> None:
 
     compile_bytecode()  # as the install step (`bouncestick compile`) does: the modules' bytecode exists
     cache = tempfile.mkdtemp(prefix="bench_startup_cache_")
-    env = {"BOUNCESTICK_CACHE_DIR": cache}
+    env = {"BOUNCESTICK_CACHE_DIR": cache, "BOUNCESTICK_KERNELS": "auto" if args.kernels == "aot" else "jit"}
+    if args.kernels == "aot":  # the module, as `bouncestick compile` builds it (numba's cache as it is)
+        env["BOUNCESTICK_KERNEL_DIR"] = tempfile.mkdtemp(prefix="bench_startup_kernels_")
+        subprocess.run([sys.executable, "-m", "bouncestick_cli", "compile", str(args.scene)], check=True, cwd=ROOT,
+                       env=dict(os.environ, **dict(env, BOUNCESTICK_KERNELS="jit")), stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL)
     pictures = not args.no_pictures
     results: dict[str, list] = {}
     if args.cold:
         numba_dir = tempfile.mkdtemp(prefix="bench_startup_numba_")
-        cold_env = dict(env, NUMBA_CACHE_DIR=numba_dir)
+        cold_env = dict(env, NUMBA_CACHE_DIR=numba_dir, BOUNCESTICK_KERNELS="jit")  # nothing compiled: numba's
         for label in ("first run (empty numba cache, cache miss)", "second run (same numba cache, cache hit)"):
             r = run_child(args.scene, args.count, "on", pictures, cold_env)
             results[label] = [r]
@@ -132,10 +143,14 @@ def main() -> None:
         # the README's install command: `bouncestick compile` after installing, then the first run. The compile
         # step gets a cache of prepared meshes of its own, so that the first run still prepares the flow
         compiled_env = dict(NUMBA_CACHE_DIR=tempfile.mkdtemp(prefix="bench_startup_numba_"),
-                            BOUNCESTICK_CACHE_DIR=tempfile.mkdtemp(prefix="bench_startup_cache_"))
+                            BOUNCESTICK_CACHE_DIR=tempfile.mkdtemp(prefix="bench_startup_cache_"),
+                            BOUNCESTICK_KERNEL_DIR=tempfile.mkdtemp(prefix="bench_startup_kernels_"),
+                            BOUNCESTICK_KERNELS="auto" if args.kernels == "aot" else "jit")
         t = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "bouncestick_cli", "compile", str(args.scene)], check=True, cwd=ROOT,
-                       env=dict(os.environ, **compiled_env), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        compile_argv = [sys.executable, "-m", "bouncestick_cli", "compile", str(args.scene)]
+        compile_argv += [] if args.kernels == "aot" else ["--no-ahead-of-time"]
+        subprocess.run(compile_argv, check=True, cwd=ROOT, env=dict(os.environ, **compiled_env),
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         compile_s = time.perf_counter() - t
         print(f"bouncestick compile (empty numba cache): {compile_s:.1f} s", flush=True)
         compiled_env["BOUNCESTICK_CACHE_DIR"] = tempfile.mkdtemp(prefix="bench_startup_cache_")
@@ -143,7 +158,8 @@ def main() -> None:
         r = run_child(args.scene, args.count, "on", pictures, compiled_env)
         results[label] = [r]
         print(f"{label}: {r['times']['process wall']:.1f} s, compiling line printed: "
-              f"{'compiling kernels' in r['stderr']}, kernels compiled: {r['compiled'] or 'none'}", flush=True)
+              f"{'compiling kernels' in r['stderr']}, kernels compiled: {r['compiled'] or 'none'}, kernels: "
+              f"{r['kernels']}", flush=True)
     run_child(args.scene, args.count, "on", pictures, env)  # fills the cache of prepared meshes
     for _ in range(args.rounds):
         for label, mode in (("cache off", "off"), ("cache hit", "on")):
@@ -153,16 +169,18 @@ def main() -> None:
     for label in labels:
         for r in results[label]:
             keys += [k for k in r["times"] if k not in keys]
-    order = ["imports", "import numpy", "import numba", "import the rest", "flow (total)", "flow: read files",
+    order = ["imports", "import numpy", "import numba", "choose the ahead-of-time module", "import the rest",
+             "flow (total)", "flow: read files",
              "flow: prepare: tet decomposition", "flow: prepare: patches", "flow: prepare: locator grid",
              "flow: read + prepare", "flow: cache: hash the files", "flow: cache: load the entry",
-             "flow: cache: store the entry", "tracker set-up",
+             "flow: cache: store the entry", "tracker set-up", "kernels: load the ahead-of-time module",
              "numba: load cached kernels", "numba: compile", "injection", "tracking (total)", "tracking: push",
              "tracking: wall model", "outputs: deposition map", "outputs: write files", "pictures: plotting imports",
              "pictures: drawing",
              "run wall_time_s (summary)", "run_scene + CLI", "process wall"]
     keys = [k for k in order if k in keys] + [k for k in keys if k not in order]
-    print(f"\nscene {args.scene}, {args.rounds} rounds alternating (median of the rounds, seconds)")
+    print(f"\nscene {args.scene}, {args.rounds} rounds alternating (median of the rounds, seconds); kernels of "
+          f"the warm runs: {results['cache hit'][0]['kernels']}")
     width = max(len(k) for k in keys) + 2
     print(" " * width + "".join(f"{lab[:28]:>30}" for lab in labels))
 
@@ -187,8 +205,10 @@ def main() -> None:
         a = results["first run (empty numba cache, cache miss)"][0]["times"]["process wall"]
         b = results["second run (same numba cache, cache hit)"][0]["times"]["process wall"]
         c = results["first run after compile (cache miss)"][0]["times"]["process wall"]
-        print(f"first run / warm run: {a / b:.2f} without `bouncestick compile`; {c / b:.2f} after it (the README's "
-              f"install command; the compile step took {compile_s:.0f} s)")
+        warm = sorted(r["times"]["process wall"] for r in results["cache hit"])[len(results["cache hit"]) // 2]
+        print(f"first run / warm run: {a / b:.2f} without `bouncestick compile` (both on numba's kernels); "
+              f"{c / warm:.2f} after it (the README's install command; the compile step took {compile_s:.0f} s; "
+              f"the warm runs on the {results['cache hit'][0]['kernels']})")
 
 
 if __name__ == "__main__":

@@ -1,19 +1,19 @@
 """The ahead-of-time kernel module: the project's numba kernels as one compiled extension, loaded without numba.
 
-Why: a run's start-up was bound by ``import numba`` (0.25-0.6 s, host dependent) and the load of its cached
-kernels (0.1 s), more than a run of 2 000 parcels tracks.  ``bouncestick compile`` (the README's install
-command) records the argument types with which a run calls each kernel from Python and compiles those kernels,
-with numba's own compiler (``numba.pycc``), into one extension module in the cache folder
-(:func:`kernel_folder`).  A later process whose sources, numba, numpy, Python and CPU are those the module was
-built from (:func:`source_key`) imports the module instead of numba: each ``@njit`` function is then a
+Why: a run's start-up was bound by ``import numba`` (0.25-0.6 s, host dependent) and the load of its cached kernels
+(0.1 s), more than a run of 2 000 parcels tracks. ``bouncestick compile`` (the README's install command) records the
+argument types with which a run calls each kernel from Python and compiles those kernels, with numba's own compiler
+(``numba.pycc``), into one extension module in the cache folder (:func:`kernel_folder`: ``$BOUNCESTICK_KERNEL_DIR``,
+else the cache folder's ``kernels/``). A later process whose sources, numba, numpy, Python and CPU are those the
+module was built from (:func:`source_key`) imports the module instead of numba: each ``@njit`` function is then a
 :class:`Kernel`, which calls the compiled export for its argument types.
 
-The same machine code as numba's JIT: the same compiler, flags (``error_model``, ``fastmath``, ...) and host
-CPU; a kernel that numba runs in parallel (``prange``) is compiled serial and run on threads by :class:`Kernel`,
-over pieces of the arrays named in its ``split`` option (the iterations are independent: the results are the same
-bit for bit, tests/test_aot.py).  Argument types the module was not built for (another scene's physics, an array
-of another layout) fall back to numba's JIT for that call, loaded from numba's cache: correct, but with numba's
-import.  Safe to delete; rebuilt by ``bouncestick compile``; never stale (the key covers every source file).
+The same machine code as numba's JIT: the same compiler, flags (``error_model``, ``fastmath``, ...) and host CPU; a
+kernel that numba runs in parallel (``prange``) is compiled serial and run on threads by :class:`Kernel`, over
+pieces of the arrays named in its ``split`` option (the iterations are independent: the results are the same bit for
+bit, tests/test_aot.py). Argument types the module was not built for (another scene's physics, an array of another
+layout) fall back to numba's JIT for that call, loaded from numba's cache: correct, but with numba's import. Safe to
+delete; rebuilt by ``bouncestick compile``; never stale (the key covers every source file).
 ``BOUNCESTICK_KERNELS=jit`` ignores the module, ``=aot`` requires it.
 """
 
@@ -49,6 +49,9 @@ def cache_root() -> Path:
 
 
 def kernel_folder() -> Path:
+    """``$BOUNCESTICK_KERNEL_DIR``, else the cache folder's ``kernels/``."""
+    if os.environ.get("BOUNCESTICK_KERNEL_DIR"):
+        return Path(os.environ["BOUNCESTICK_KERNEL_DIR"])
     return cache_root() / "kernels"
 
 

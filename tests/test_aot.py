@@ -232,3 +232,13 @@ def test_pieces_on_threads_give_the_serial_result():
 
     with pytest.raises(ValueError, match="piece failed"):
         _run_pieces(failing, (idx, out, 3.0), (0, 1), 103, 3)
+
+
+def test_the_kernel_folder_is_the_cache_folders_or_its_own(monkeypatch, tmp_path):
+    from bouncestick import aot
+
+    monkeypatch.delenv("BOUNCESTICK_KERNEL_DIR", raising=False)
+    monkeypatch.setenv("BOUNCESTICK_CACHE_DIR", str(tmp_path / "cache"))
+    assert aot.kernel_folder() == tmp_path / "cache" / "kernels"
+    monkeypatch.setenv("BOUNCESTICK_KERNEL_DIR", str(tmp_path / "modules"))
+    assert aot.kernel_folder() == tmp_path / "modules"
