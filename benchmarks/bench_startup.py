@@ -134,7 +134,8 @@ def main() -> None:
     results: dict[str, list] = {}
     if args.cold:
         numba_dir = tempfile.mkdtemp(prefix="bench_startup_numba_")
-        cold_env = dict(env, NUMBA_CACHE_DIR=numba_dir, BOUNCESTICK_KERNELS="jit")  # nothing compiled: numba's
+        cold_env = dict(env, NUMBA_CACHE_DIR=numba_dir, BOUNCESTICK_KERNELS="jit",  # nothing compiled: numba's
+                        BOUNCESTICK_CACHE_DIR=tempfile.mkdtemp(prefix="bench_startup_cache_"))  # no mesh prepared
         for label in ("first run (empty numba cache, cache miss)", "second run (same numba cache, cache hit)"):
             r = run_child(args.scene, args.count, "on", pictures, cold_env)
             results[label] = [r]
