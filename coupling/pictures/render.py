@@ -329,8 +329,7 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
             notes.append("light grey: no deposit" if field in DEPOSIT_FIELDS else "light grey: zero")
     else:
         plotter.add_mesh(wall, color=NO_DEPOSIT, lighting=axis < 0, culling=culling, **WALL_LIGHT[axis < 0])
-        plotter.add_text(_nothing_message(field, dep), position="lower_edge", font_size=22, color="black")
-        notes.append(rebounds_note(field, dep))
+        notes.append(rebounds_note(field, dep))  # the 'nothing stuck' line goes above the notes, once they are all in
     _add_context(plotter, fill, outline, axis, size_m / factor)
 
     axis_box, axis_counts = _axis_box(focus)
@@ -353,6 +352,11 @@ def render_map(dep, path=None, field: str = "stuck_mass_per_area", log: bool | N
     notes = [n for n in notes if n]
     if notes:
         plotter.add_text("\n".join(notes), position="lower_left", font_size=10, color="#333333")
+    if not positive.any():  # centred above the notes' lines (10 pt, ~16 px each), as section.py places it
+        lines = sum(n.count("\n") + 1 for n in notes)
+        text = plotter.add_text(_nothing_message(field, dep), position=(0.5, (12 + 16 * lines) / window_size[1]),
+                                viewport=True, font_size=22, color="black")
+        text.GetTextProperty().SetJustificationToCentered()
     if path is None:
         plotter.show()
         return None

@@ -954,3 +954,23 @@ def test_the_lines_of_a_wall_cut_into_several_are_named_by_where_they_run(tmp_pa
     walls = sorted(x for x in labels if x.startswith("wall "))
     assert walls == ["wall (0, 0)\u2192(100, 0) mm", "wall (0, 20)\u2192(100, 20) mm"]
     assert figures[0].axes[0].get_xlabel().endswith("; a wall's lines named by their ends (x, y)")
+
+
+def test_an_empty_3d_map_puts_its_nothing_stuck_line_above_the_notes(tmp_path):
+    """The large 'nothing stuck' line (black) sits above the notes (dark grey, #333333) at the lower left; it was
+    drawn at VTK's lower edge, over the notes (SRFmixer from its case folder: 10 impacts, all rebounds)."""
+    import matplotlib.image
+
+    dep = bend()  # a 3-D map (VTK); a thin 2-D case is a section drawn by matplotlib, which placed it right
+    zero = np.zeros(dep.n_cells)
+    for name in ("stuck_mass_per_area", "stuck_mass", "stuck"):
+        dep.cell_data[name] = zero.astype(dep.cell_data[name].dtype)
+    dep.cell_data["impacts"] = np.zeros(dep.n_cells, np.int64)
+    dep.cell_data["impacts"][:3] = [2, 1, 7]
+    dep.field_data["stuck_total"] = np.array([0])
+    render_map(dep, tmp_path / "map.png")
+    img = matplotlib.image.imread(tmp_path / "map.png")[..., :3]
+    black = np.all(img < 0.08, axis=2)  # the message's strokes; the notes' antialiased grey never gets this dark
+    notes_band = black[-18:]  # the one note line at the bottom
+    assert notes_band.sum() == 0
+    assert black[-90:-18].sum() > 200  # the message is there, just above
