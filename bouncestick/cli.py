@@ -260,14 +260,13 @@ def main(argv: list[str] | None = None, parser: argparse.ArgumentParser | None =
 
 
 def _run(args) -> int:
-    if args.command in ("impact", "sweep", "run", "compile"):  # cached kernels load without numba's target
-        from . import jit
-
-        if jit.MODE == "jit":  # (the ahead-of-time kernels need no numba at all)
-            from .jit_start import load_cached_kernels_without_target
-
-            load_cached_kernels_without_target()
     try:
+        from . import jit  # BOUNCESTICK_KERNELS is read here: a bad value is bad input like any other
+
+        if args.command in ("impact", "sweep", "run", "compile") and jit.MODE == "jit":
+            from .jit_start import load_cached_kernels_without_target  # (the ahead-of-time kernels need no numba)
+
+            load_cached_kernels_without_target()  # cached kernels load without numba's target
         return args.func(args)
     except InputError as exc:
         print(f"bouncestick: error: {exc}", file=sys.stderr)

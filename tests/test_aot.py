@@ -242,3 +242,13 @@ def test_the_kernel_folder_is_the_cache_folders_or_its_own(monkeypatch, tmp_path
     assert aot.kernel_folder() == tmp_path / "cache" / "kernels"
     monkeypatch.setenv("BOUNCESTICK_KERNEL_DIR", str(tmp_path / "modules"))
     assert aot.kernel_folder() == tmp_path / "modules"
+
+
+@pytest.mark.parametrize("value, needle", [("bogus", "BOUNCESTICK_KERNELS = 'bogus': use one of auto, jit, aot"),
+                                           ("aot", "no ahead-of-time kernels are built for this code")])
+def test_a_bad_kernel_choice_is_one_line_of_bad_input(tmp_path, value, needle):
+    env = dict(os.environ, BOUNCESTICK_KERNELS=value, BOUNCESTICK_KERNEL_DIR=str(tmp_path))
+    r = _run(["-m", "bouncestick_cli", "run", str(SCENE), "--count", "2", "--output", str(tmp_path / "out")], env)
+    assert r.returncode == 2
+    assert needle in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert not (tmp_path / "out").exists()
