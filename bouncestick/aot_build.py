@@ -78,9 +78,10 @@ def _flags_per_kernel(options_of):
         pycc_compiler.compile_extra = original
 
 
-def build(entries: dict, folder: Path | None = None, key: str | None = None, stream=None) -> Path:
+def build(entries: dict, folder: Path | None = None, key: str | None = None, stream=None) -> tuple[Path, bool]:
     """Compile the entry points (with those of the module already built for this key) into the kernel folder;
-    returns the manifest's path. Needs numba (this process in numba's mode) and a C compiler."""
+    returns (the manifest's path, whether it was built: False when that module has every entry point already).
+    Needs numba (this process in numba's mode) and a C compiler."""
     from numba.core.registry import CPUDispatcher
 
     from . import jit
@@ -96,7 +97,10 @@ def build(entries: dict, folder: Path | None = None, key: str | None = None, str
     old = folder / f"{aot.module_name(key)}.records"
     if old.is_file():
         with contextlib.suppress(Exception), open(old, "rb") as f:
-            entries = _merge(pickle.load(f), entries)
+            prior = pickle.load(f)
+            entries = _merge(prior, entries)
+            if _count(entries) == _count(prior) and aot.find(key, folder) is not None:
+                return aot.manifest_path(key, folder), False  # nothing new for the module built before
     digest = hashlib.sha256(pickle.dumps(sorted((k, [str(s) for s in v]) for k, v in entries.items()))).hexdigest()
     name = f"{aot.module_name(key)}_{digest[:8]}"
     cc = CC(name)
@@ -151,7 +155,11 @@ def build(entries: dict, folder: Path | None = None, key: str | None = None, str
                 stale.unlink()
     if stream is not None and skipped:
         stream.write(f"note: {len(skipped)} kernel signature(s) stay numba's: {'; '.join(skipped[:3])}\n")
-    return aot.manifest_path(key, folder)
+    return aot.manifest_path(key, folder), True
+
+
+def _count(entries: dict) -> int:
+    return sum(len(v) for v in entries.values())
 
 
 def remove(folder: Path | None = None) -> int:

@@ -173,8 +173,9 @@ def record_main(out: Path, scene_path: Path) -> None:
     os.replace(part, out)
 
 
-def build_ahead_of_time(scene: Path, stream=sys.stderr) -> float:
-    """Record the scene's entry points in a second process and build the module; returns the seconds taken."""
+def build_ahead_of_time(scene: Path, stream=sys.stderr) -> tuple[float, bool]:
+    """Record the scene's entry points in a second process and build the module; returns (the seconds taken,
+    whether it was built: False when the module built before has them all)."""
     import os
     import pickle
     import subprocess
@@ -191,8 +192,8 @@ def build_ahead_of_time(scene: Path, stream=sys.stderr) -> float:
             raise RuntimeError("recording the kernels' calls failed: " + (r.stderr.strip().splitlines() or ["?"])[-1])
         with open(out, "rb") as f:
             entries = pickle.load(f)
-    build(entries, stream=stream)
-    return time.perf_counter() - t0
+    _, built = build(entries, stream=stream)
+    return time.perf_counter() - t0, built
 
 
 def cmd_compile(args) -> int:
@@ -216,13 +217,14 @@ def cmd_compile(args) -> int:
         sys.stderr.write("building them ahead of time (a run then starts without numba)…\n")
         sys.stderr.flush()
         try:
-            seconds = build_ahead_of_time(scene)
+            seconds, built = build_ahead_of_time(scene)
         except Exception as exc:  # no C compiler, no Python headers, a kernel pycc cannot export
             reason = (str(exc).strip().splitlines() or [""])[0]  # (pycc's missing-compiler text goes on about conda)
             print(f"note: the ahead-of-time kernels were not built ({type(exc).__name__}: {reason}); runs load "
                   "numba's cached kernels instead")
         else:
-            print(f"ahead-of-time kernels built in {seconds:.0f} s: runs load them without importing numba")
+            print(f"ahead-of-time kernels {'built' if built else 'already built for this scene, checked'} in "
+                  f"{seconds:.0f} s: runs load them without importing numba")
     else:
         from bouncestick.aot_build import remove
 

@@ -172,7 +172,8 @@ def test_argument_types_the_module_lacks_go_to_numba(built):
 @pytest.mark.filterwarnings("ignore::numba.core.errors.NumbaPendingDeprecationWarning")
 def test_a_failed_build_leaves_the_module_before_it(built, tmp_path, monkeypatch):
     """The module and its manifest are written under temporary names and renamed, the manifest last: a build that
-    fails (here: pycc's link) changes nothing a run reads, and leaves no half-written file."""
+    fails (here: pycc's link) changes nothing a run reads, and leaves no half-written file. A build whose entry
+    points the module has already does nothing."""
     import numba.pycc
 
     from bouncestick import aot, aot_build, jit
@@ -193,8 +194,16 @@ def test_a_failed_build_leaves_the_module_before_it(built, tmp_path, monkeypatch
         raise RuntimeError("link failed")
 
     monkeypatch.setattr(numba.pycc.CC, "compile", fail)
-    with pytest.raises(RuntimeError, match="link failed"):
-        aot_build.build(entries, folder=folder, key=key)
+    # entry points the module has already: nothing to build, nothing written
+    assert aot_build.build(entries, folder=folder, key=key) == (aot.manifest_path(key, folder), False)
+    with pytest.raises(RuntimeError, match="link failed"):  # one more (a made-up signature): a build, which fails
+        from numba import types
+
+        more = dict(entries)
+        more["tracking.flow:_interp"] = list(entries["tracking.flow:_interp"]) + [
+            tuple(types.Array(types.float32, a.ndim, a.layout) if isinstance(a, types.Array) else a
+                  for a in entries["tracking.flow:_interp"][0])]
+        aot_build.build(more, folder=folder, key=key)
     assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
     assert aot.find(key=key, folder=folder) is not None
 
