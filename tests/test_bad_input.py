@@ -166,7 +166,8 @@ def test_non_finite_injection_point(tmp_path, flows):
 def test_tracker_refuses_non_finite_gravity(flows):
     flow = FlowField.from_file(flows / "flow.msh", viscosity=1.8e-5)
     types = {"+x": "wall", "-x": "inlet", "-y": "outlet", "+y": "outlet", "-z": "symmetry", "+z": "symmetry"}
-    with pytest.raises(TrackingInputError, match=r"gravity must be 3 finite numbers.*nan"):
+    with pytest.raises(TrackingInputError,
+                       match=r"gravity \(m/s2, or None\): three finite numbers, got \[0\.0, nan, 0\.0\]"):
         Tracker(flow, patch_types=types, gravity=[0.0, math.nan, 0.0])
     with pytest.raises(TrackingInputError, match=r"max_steps must be an integer >= 1, got 0"):
         Tracker(flow, patch_types=types, max_steps=0)

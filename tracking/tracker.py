@@ -10,7 +10,7 @@ import numpy as np
 from . import push as K
 from .contact import WallIndex
 from .dispersion import LIFETIMES, MODELS, DispersionState, build_table, check_model
-from .errors import FlowFieldError, InputError
+from .errors import FlowFieldError, InputError, three_numbers
 from .fates import ACTIVE, ESCAPED, LOST, STUCK, ImpactLog, TrackResult
 from .flow import _interp
 from .forces import DRAG_MODELS
@@ -109,12 +109,7 @@ class Tracker:
             if val is not None and not (np.isfinite(val) and val > 0):
                 raise InputError(f"{name} must be a positive number or None, got {val!r}")
         if gravity is not None:
-            try:
-                g = np.asarray(gravity, dtype=float).reshape(3)
-            except (TypeError, ValueError):
-                g = None
-            if g is None or not np.all(np.isfinite(g)):
-                raise InputError(f"gravity must be 3 finite numbers (m/s2) or None, got {gravity!r}")
+            three_numbers(gravity, "gravity (m/s2, or None)")
         self.wall_models = {}
         for name, model in (wall_models or {}).items():
             i = flow.patch_index(name)
